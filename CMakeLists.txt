@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.20)
+project(loosepack VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(LOOSEPACK_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(LOOSEPACK_BUILD_BENCHMARKS "Build the Google Benchmark drivers" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt REQUIRED)
+
+# SuiteSparse 5 ships no CMake package on Debian 12: find its libraries directly.
+find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(SPQR_LIBRARY spqr REQUIRED)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+add_library(loosepack_core
+  src/core/packing.cpp
+  src/neighbor/verlet_list.cpp
+  src/energy/system.cpp
+  src/analysis/rattlers.cpp
+  src/minimise/minimisers.cpp
+  src/io/state_json.cpp
+  src/io/xyz.cpp
+  src/protocol/decompression.cpp
+  src/protocol/jamming_point.cpp
+)
+target_include_directories(loosepack_core PUBLIC include PRIVATE ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(loosepack_core PUBLIC Eigen3::Eigen NLopt::nlopt nlohmann_json::nlohmann_json fmt::fmt
+  ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
+
+add_executable(loosepack
+  src/cli/main.cpp
+  src/cli/decompress.cpp
+  src/cli/minimise.cpp
+  src/cli/export.cpp
+)
+target_link_libraries(loosepack PRIVATE loosepack_core CLI11::CLI11)
+
+if(LOOSEPACK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(LOOSEPACK_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(benchmarks)
+  endif()
+endif()

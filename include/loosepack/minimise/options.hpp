@@ -1,0 +1,105 @@
+#pragma once
+// What every minimiser shares: the problem it is given, its options, its stopping rule and
+// the summary it returns (DESIGN.md section 4).
+#include <algorithm>
+#include <concepts>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Core>
+
+namespace loosepack::minimise {
+
+// A problem is anything that evaluates an energy and a generalised force (minus the
+// gradient where one exists) and measures per-particle blocks of a coordinate vector.
+template <class P>
+concept Problem = requires(P& p, const P& cp, const Eigen::VectorXd& x, Eigen::VectorXd& f) {
+  { cp.size() } -> std::convertible_to<Eigen::Index>;
+  // Energy at x; writes the generalised force into f (resized by the caller).
+  { p.evaluate(x, f) } -> std::convertible_to<double>;
+  // Largest Euclidean norm of one particle's block of v (force, torque/R or displacement).
+  { cp.max_block_norm(x) } -> std::convertible_to<double>;
+  // Mean contact normal force at the last evaluation: the scale of the stopping rule.
+  { cp.force_scale() } -> std::convertible_to<double>;
+};
+
+enum class Method { Fire, Cg, Lbfgs };
+std::optional<Method> parse_method(std::string_view name);
+std::string_view to_string(Method m);
+
+enum class Termination {
+  Converged,          // max force below tol x mean normal force (or the absolute floor)
+  BudgetExhausted,    // max_force_evals reached first
+  Stalled,            // no progress in the residual over stall_window iterations
+  LineSearchFailed,   // no step along a downhill direction lowered the energy
+  Diverged,           // non-finite energy or force
+  StoppedByCallback,  // the caller's progress callback asked to stop
+};
+std::string_view to_string(Termination t);
+
+struct Options {
+  double tol = 1e-9;      // relative to the mean contact normal force
+  double abs_tol = 1e-14; // absolute floor on the max force, near round-off of the forces
+  long max_force_evals = 2'000'000;
+  long stall_window = 200'000;  // iterations without a new best residual before Stalled
+  double max_step = 0.1;        // cap on one particle's displacement per step (lengths)
+
+  // FIRE 2.0, Guenole et al., Comput. Mater. Sci. 173, 109584 (2020), table 1.
+  double fire_dt0 = 0.1;
+  double fire_dt_max_factor = 10.0;
+  double fire_dt_min_factor = 0.02;
+  int fire_n_delay = 20;
+  double fire_f_inc = 1.1;
+  double fire_f_dec = 0.5;
+  double fire_alpha0 = 0.25;
+  double fire_f_alpha = 0.99;
+  int fire_n_negative_max = 2000;
+  bool fire_initial_delay = true;
+
+  // Nonlinear CG (Polak-Ribiere+): restart every cg_restart iterations (0: problem size).
+  long cg_restart = 0;
+  double cg_armijo = 1e-4;     // sufficient decrease
+  double cg_curvature = 0.1;   // |F(a).h| <= c |F(0).h| ends the line search
+  int cg_max_line_evals = 40;
+
+  // L-BFGS through NLopt.
+  int lbfgs_memory = 10;
+
+  // True when every option is in range; otherwise names the first bad one in *why.
+  bool is_valid(std::string* why) const;
+};
+
+struct Progress {
+  long iteration = 0;
+  long force_evals = 0;
+  double energy = 0.0;
+  double residual = 0.0;  // max force relative to the mean normal force
+};
+// Called once per iteration; returning false stops the run (StoppedByCallback).
+using Callback = std::function<bool(const Progress&)>;
+
+struct Summary {
+  Method method = Method::Fire;
+  Termination termination = Termination::BudgetExhausted;
+  long iterations = 0;
+  long force_evals = 0;
+  double energy = 0.0;
+  double max_force = 0.0;     // absolute, largest particle block
+  double max_residual = 0.0;  // max_force relative to the mean normal force
+  double wall_seconds = 0.0;
+
+  bool converged() const { return termination == Termination::Converged; }
+  std::string brief_report() const;
+};
+
+// The shared stopping rule of DESIGN.md section 4.
+inline bool force_converged(double max_force, double force_scale, const Options& o) {
+  return max_force <= std::max(o.tol * force_scale, o.abs_tol);
+}
+inline double relative_residual(double max_force, double force_scale) {
+  return force_scale > 0.0 ? max_force / force_scale : (max_force > 0.0 ? max_force : 0.0);
+}
+
+}  // namespace loosepack::minimise

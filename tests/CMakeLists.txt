@@ -1,0 +1,17 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_executable(loosepack_tests
+  test_main.cpp
+  test_packing.cpp
+  test_forces.cpp
+  test_neighbor_list.cpp
+  test_rattlers.cpp
+  test_minimisers.cpp
+  test_state_io.cpp
+  test_jamming_fit.cpp
+)
+target_link_libraries(loosepack_tests PRIVATE loosepack_core Catch2::Catch2)
+target_compile_definitions(loosepack_tests PRIVATE LOOSEPACK_SCENES_DIR="${PROJECT_SOURCE_DIR}/../shared/scenes"
+  LOOSEPACK_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+catch_discover_tests(loosepack_tests TEST_SPEC "~[validation]" PROPERTIES LABELS fast)
