@@ -36,6 +36,8 @@ add_library(loosepack_core
   src/io/xyz.cpp
   src/protocol/decompression.cpp
   src/protocol/jamming_point.cpp
+  src/protocol/checkpoint.cpp
+  src/io/packing_output.cpp
 )
 target_include_directories(loosepack_core PUBLIC include PRIVATE ${SUITESPARSE_INCLUDE_DIR})
 target_link_libraries(loosepack_core PUBLIC Eigen3::Eigen NLopt::nlopt nlohmann_json::nlohmann_json fmt::fmt
@@ -46,6 +48,7 @@ add_executable(loosepack
   src/cli/decompress.cpp
   src/cli/minimise.cpp
   src/cli/export.cpp
+  src/cli/run_folder.cpp
 )
 target_link_libraries(loosepack PRIVATE loosepack_core CLI11::CLI11)
 

@@ -1,1 +1,236 @@
-// placeholder
+// loosepack decompress: the jamming point of a random packing (DESIGN.md sections 4, 6).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "loosepack/analysis/rattlers.hpp"
+#include "loosepack/core/errors.hpp"
+#include "loosepack/io/atomic_file.hpp"
+#include "loosepack/io/packing_output.hpp"
+#include "loosepack/io/state_json.hpp"
+#include "loosepack/protocol/checkpoint.hpp"
+#include "run_folder.hpp"
+
+namespace loosepack::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct DecompressArgs {
+  DecompressionConfig config;
+  std::string minimiser = "fire";
+  std::string out;
+  std::string resume;
+  bool quiet = false;
+};
+
+// Friction arrives with the tangential contact model; until then it is refused.
+void refuse_friction(const DecompressionConfig& c) {
+  if (c.mu > 0.0)
+    throw InputError(fmt::format(
+        "--mu {}: frictional contacts are not implemented in this version; use --mu 0", c.mu));
+}
+
+std::string mu_label(double mu) { return fmt::format("{:g}", mu); }
+
+nlohmann::json summary_json(const DecompressionConfig& c, const DecompressionResult& r) {
+  const auto& m = r.last_jammed;
+  const int backbone = c.n - m.rattlers;
+  const int isostatic = c.dim * (backbone - 1) + 1;
+  return {
+      {"dim", c.dim},
+      {"n", c.n},
+      {"mu", c.mu},
+      {"seed", c.seed},
+      {"phi_init", c.phi_init},
+      {"prep", c.prep},
+      {"history", c.history},
+      {"minimiser", minimise::to_string(c.method)},
+      {"phi_c", r.fit.phi_c},
+      {"phi_c_err", r.fit.phi_c_err},
+      {"z_c", r.fit.z_c},
+      {"z_c_err", r.fit.z_c_err},
+      {"fit",
+       {{"points", r.fit.points},
+        {"pressure_max", r.fit.window_pressure_max},
+        {"phi_min", r.fit.window_phi_min},
+        {"phi_max", r.fit.window_phi_max},
+        {"pressure_slope", r.fit.pressure_slope},
+        {"z_slope", r.fit.z_slope},
+        {"model", "p = a (phi - phi_c); z = z_c + b p^(1/2)"}}},
+      {"steps", r.steps},
+      {"force_evaluations", r.force_evals},
+      {"wall_seconds", r.wall_seconds},
+      {"converged", r.converged},
+      {"resolution", c.resolution},
+      {"rattler_rule", rattler_rule_description(c.dim, c.mu > 0.0)},
+      {"last_jammed",
+       {{"phi", m.phi},
+        {"pressure", m.pressure},
+        {"energy_per_particle", m.energy_per_particle},
+        {"z", m.z},
+        {"contacts", m.contacts},
+        {"backbone_contacts", m.backbone_contacts},
+        {"rattlers", m.rattlers},
+        {"sliding_fraction", m.sliding_fraction},
+        {"max_residual", m.max_residual},
+        {"isostatic_contacts", isostatic},
+        {"excess_contacts", m.backbone_contacts - isostatic}}},
+  };
+}
+
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(bool quiet) : quiet_(quiet) {}
+
+  template <int D>
+  void operator()(const DecompressionProgress<D>& p, const TrialReport& trial) const {
+    if (quiet_) return;
+    const auto& m = p.trace.back().measures;
+    switch (trial.outcome) {
+      case TrialOutcome::Accepted:
+        fmt::print(stderr, "step {:4d}  phi {:.8f}  p {:.3e}  z {:.4f}  rattlers {:4d}  evals {:>9d}  "
+                   "total {:>10d}  {:.1f} s\n",
+                   p.trace.back().step, m.phi, m.pressure, m.z, m.rattlers, trial.summary.force_evals,
+                   p.force_evals, p.wall_seconds);
+        break;
+      case TrialOutcome::Unjammed:
+        fmt::print(stderr, "      phi {:.8f} unjammed; step halved to {:.2e}\n", trial.phi, p.step_size);
+        break;
+      case TrialOutcome::Unconverged:
+        fmt::print(stderr, "      phi {:.8f} not resolved ({}, residual {:.2e}); step halved to {:.2e}\n",
+                   trial.phi, minimise::to_string(trial.summary.termination), trial.summary.max_residual,
+                   p.step_size);
+        break;
+      case TrialOutcome::Finished:
+        break;
+    }
+  }
+
+ private:
+  bool quiet_;
+};
+
+template <int D>
+int run(const DecompressArgs& args, const DecompressionConfig& config, const fs::path& dir,
+        bool resuming) {
+  const fs::path checkpoint_path = dir / "checkpoint.json";
+  const ProgressPrinter print(args.quiet);
+  const auto write_outputs = [&](const DecompressionProgress<D>& p, const TrialReport& trial) {
+    write_file_atomically(checkpoint_path, checkpoint_json(config, p).dump());
+    if (trial.outcome == TrialOutcome::Accepted) {
+      write_file_atomically(dir / "trace.csv", trace_csv(p.trace));
+      write_packing_state(dir / "jammed.json", p.jammed);
+    }
+  };
+  DecompressionProgress<D> progress;
+  if (resuming) {
+    progress = progress_from_checkpoint<D>(read_json_file(checkpoint_path), checkpoint_path.string());
+    if (!args.quiet)
+      fmt::print(stderr, "resuming {} at step {} (phi {:.8f})\n", dir.string(),
+                 progress.trace.back().step, progress.trace.back().measures.phi);
+  } else {
+    if (!args.quiet)
+      fmt::print(stderr, "preparing {}D, N = {}, seed {}: relaxing a random packing at phi = {}\n", D,
+                 config.n, config.seed, config.phi_init);
+    progress = prepare_decompression<D>(config);
+    const TrialReport first{TrialOutcome::Accepted, config.phi_init, {}};
+    write_outputs(progress, first);
+    print(progress, first);
+  }
+  DecompressionHooks<D> hooks;
+  hooks.after_step = [&](const DecompressionProgress<D>& p, const TrialReport& trial) {
+    write_outputs(p, trial);
+    print(p, trial);
+  };
+  continue_decompression(config, progress, hooks);
+  const auto result = decompression_result(config, progress);
+  write_file_atomically(dir / "summary.json", summary_json(config, result).dump(2) + "\n");
+  fmt::print("phi_c = {:.6f} +- {:.1e}\nz_c   = {:.4f} +- {:.1e}\n", result.fit.phi_c,
+             result.fit.phi_c_err, result.fit.z_c, result.fit.z_c_err);
+  fmt::print("results in {}\n", dir.string());
+  if (!result.converged) {
+    fmt::print(stderr, "loosepack: run failed: the decompression did not reach the resolution {} "
+               "with a valid fit (see {})\n", config.resolution, (dir / "summary.json").string());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_decompress(CLI::App& app) {
+  auto args = std::make_shared<DecompressArgs>();
+  auto& c = args->config;
+  CLI::App* sub = app.add_subcommand("decompress", "Find the jamming point of a random packing by decompression");
+  sub->add_option("--dim", c.dim, "Dimension, 2 or 3")->capture_default_str();
+  sub->add_option("--n", c.n, "Number of particles")->capture_default_str();
+  sub->add_option("--mu", c.mu, "Friction coefficient")->capture_default_str();
+  sub->add_option("--seed", c.seed, "Random seed of the initial positions")->capture_default_str();
+  sub->add_option("--phi-init", c.phi_init, "Packing fraction of the over-compressed start (default 0.65 in 3D, 0.86 in 2D)");
+  sub->add_option("--prep", c.prep, "Preparation: frictionless or frictional")->capture_default_str();
+  sub->add_option("--history", c.history, "Contact history: static, reset=K or none")->capture_default_str();
+  sub->add_option("--minimiser", args->minimiser, "Minimiser: fire, cg or lbfgs")->capture_default_str();
+  sub->add_option("--kt-ratio", c.kt_ratio, "Tangential over normal stiffness k_t / k_n")->capture_default_str();
+  sub->add_option("--tol", c.minimiser.tol, "Max force relative to the mean normal force at convergence")->capture_default_str();
+  sub->add_option("--max-evals", c.minimiser.max_force_evals, "Force evaluations allowed per minimisation")->capture_default_str();
+  sub->add_option("--resolution", c.resolution, "Smallest decompression step in phi")->capture_default_str();
+  sub->add_option("--out", args->out, "Output folder (default runs/<dim>d-n<N>-mu<MU>-seed<S>)");
+  sub->add_option("--resume", args->resume, "Continue the run in this folder from its checkpoint");
+  sub->add_flag("--quiet", args->quiet, "No progress on stderr");
+
+  auto run_it = [args, sub]() -> int {
+    DecompressArgs& a = *args;
+    fs::path dir;
+    DecompressionConfig config = a.config;
+    const bool resuming = !a.resume.empty();
+    if (resuming) {
+      for (const char* flag : {"--dim", "--n", "--mu", "--seed", "--phi-init", "--prep", "--history",
+                               "--minimiser", "--kt-ratio", "--tol", "--max-evals", "--resolution", "--out"})
+        if (sub->count(flag) > 0)
+          throw InputError(fmt::format("--resume takes the run's settings from its checkpoint; "
+                                       "do not pass {}", flag));
+      dir = a.resume;
+      const fs::path checkpoint = dir / "checkpoint.json";
+      if (!fs::exists(checkpoint))
+        throw InputError(fmt::format("--resume {}: no checkpoint.json in that folder", dir.string()));
+      const auto j = read_json_file(checkpoint);
+      try {
+        config = config_from_json(j.at("config"));
+      } catch (const nlohmann::json::exception& e) {
+        throw InputError(fmt::format("{}: malformed checkpoint: {}", checkpoint.string(), e.what()));
+      }
+      ensure_writable_folder(dir);
+    } else {
+      const auto method = minimise::parse_method(a.minimiser);
+      if (!method)
+        throw InputError(fmt::format("--minimiser must be fire, cg or lbfgs, got '{}'", a.minimiser));
+      config.method = *method;
+      if (sub->count("--phi-init") == 0) config.phi_init = default_phi_init(config.dim);
+      std::string why;
+      if (!config.is_valid(&why)) throw InputError(why);
+      refuse_friction(config);
+      if (a.out.empty()) {
+        dir = fresh_folder(fs::path("runs") / fmt::format("{}d-n{}-mu{}-seed{}", config.dim, config.n,
+                                                          mu_label(config.mu), config.seed));
+      } else {
+        dir = a.out;
+        if (fs::exists(dir / "checkpoint.json"))
+          throw InputError(fmt::format("--out {} already holds a run: continue it with --resume {} "
+                                       "or choose another folder", dir.string(), dir.string()));
+      }
+      ensure_writable_folder(dir);
+      write_file_atomically(dir / "run.json", config_to_json(config).dump(2) + "\n");
+    }
+    return config.dim == 2 ? run<2>(a, config, dir, resuming) : run<3>(a, config, dir, resuming);
+  };
+  return {sub, run_it};
+}
+
+}  // namespace loosepack::cli

@@ -1,1 +1,40 @@
-int main() { return 0; }
+// loosepack: jammed packings of frictional soft spheres and discs.
+#include <cstdio>
+#include <exception>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "loosepack/core/errors.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"loosepack: jammed packings of soft spheres (3D) and discs (2D)", "loosepack"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "loosepack 0.1.0");
+  const std::vector<loosepack::cli::Command> commands{
+      loosepack::cli::add_decompress(app),
+      loosepack::cli::add_minimise(app),
+      loosepack::cli::add_export(app),
+  };
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);  // --help, --version
+  } catch (const CLI::ParseError& e) {
+    fmt::print(stderr, "loosepack: bad input: {}\n", e.what());
+    fmt::print(stderr, "see 'loosepack --help' or 'loosepack SUBCOMMAND --help'\n");
+    return 2;
+  }
+  try {
+    for (const auto& command : commands)
+      if (command.app->parsed()) return command.run();
+    return 2;
+  } catch (const loosepack::InputError& e) {
+    fmt::print(stderr, "loosepack: bad input: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "loosepack: run failed: {}\n", e.what());
+    return 1;
+  }
+}

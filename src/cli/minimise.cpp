@@ -1,1 +1,89 @@
-// placeholder
+// loosepack minimise: relax a state at fixed box and report how the minimiser did.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "loosepack/core/errors.hpp"
+#include "loosepack/energy/system.hpp"
+#include "loosepack/io/atomic_file.hpp"
+#include "loosepack/io/packing_output.hpp"
+#include "loosepack/io/state_json.hpp"
+#include "loosepack/minimise/minimise.hpp"
+
+namespace loosepack::cli {
+namespace {
+
+struct MinimiseArgs {
+  std::string input;
+  std::string output;
+  std::string report;
+  std::string minimiser = "fire";
+  minimise::Options options;
+  bool quiet = false;
+};
+
+template <int D>
+int run(const MinimiseArgs& a, const nlohmann::json& state, minimise::Method method) {
+  Packing<D> p = state_from_json<D>(state, a.input);
+  if (p.frictional())
+    throw InputError(fmt::format("{}: mu = {}: frictional states are not supported by this version",
+                                 a.input, p.mu));
+  System<D> system(p);
+  Eigen::VectorXd x = System<D>::coordinates_of(p);
+  const auto summary = minimise::minimise(method, system, x, a.options);
+  system.store_positions(x, p);
+  write_packing_state(a.output, p);
+  if (!a.report.empty()) {
+    const nlohmann::json report = {{"termination", minimise::to_string(summary.termination)},
+                                   {"converged", summary.converged()},
+                                   {"minimiser", minimise::to_string(method)},
+                                   {"iterations", summary.iterations},
+                                   {"force_evaluations", summary.force_evals},
+                                   {"wall_seconds", summary.wall_seconds},
+                                   {"max_residual", summary.max_residual},
+                                   {"max_force", summary.max_force},
+                                   {"energy", summary.energy},
+                                   {"tol", a.options.tol},
+                                   {"abs_tol", a.options.abs_tol}};
+    write_file_atomically(a.report, report.dump(2) + "\n");
+  }
+  if (!a.quiet) fmt::print(stderr, "{}\n", summary.brief_report());
+  if (!summary.converged()) {
+    fmt::print(stderr, "loosepack: run failed: the minimisation did not converge ({}); the state "
+               "reached is in {}\n", minimise::to_string(summary.termination), a.output);
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_minimise(CLI::App& app) {
+  auto args = std::make_shared<MinimiseArgs>();
+  CLI::App* sub = app.add_subcommand("minimise", "Relax a state at fixed box");
+  sub->add_option("state", args->input, "Input state (loosepack-state/1 JSON)")->required();
+  sub->add_option("--out", args->output, "Output state")->required();
+  sub->add_option("--minimiser", args->minimiser, "fire, cg or lbfgs")->capture_default_str();
+  sub->add_option("--tol", args->options.tol, "Max force relative to the mean normal force")->capture_default_str();
+  sub->add_option("--abs-tol", args->options.abs_tol, "Absolute floor of the max force")->capture_default_str();
+  sub->add_option("--max-evals", args->options.max_force_evals, "Force evaluations allowed")->capture_default_str();
+  sub->add_option("--report", args->report, "Write the minimiser's summary as JSON here");
+  sub->add_flag("--quiet", args->quiet, "Print nothing on success");
+  auto run_it = [args]() -> int {
+    const auto method = minimise::parse_method(args->minimiser);
+    if (!method)
+      throw InputError(fmt::format("--minimiser must be fire, cg or lbfgs, got '{}'", args->minimiser));
+    std::string why;
+    if (!args->options.is_valid(&why)) throw InputError(why);
+    const auto state = read_json_file(args->input);
+    const int dim = read_state_dimension(state, args->input);
+    return dim == 2 ? run<2>(*args, state, *method) : run<3>(*args, state, *method);
+  };
+  return {sub, run_it};
+}
+
+}  // namespace loosepack::cli

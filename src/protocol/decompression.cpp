@@ -1,1 +1,190 @@
-// placeholder
+#include "loosepack/protocol/decompression.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "loosepack/core/errors.hpp"
+#include "loosepack/energy/system.hpp"
+#include "loosepack/minimise/minimise.hpp"
+
+namespace loosepack {
+
+bool DecompressionConfig::is_valid(std::string* why) const {
+  const auto fail = [why](std::string message) {
+    if (why) *why = std::move(message);
+    return false;
+  };
+  if (dim != 2 && dim != 3) return fail(fmt::format("dim must be 2 or 3, got {}", dim));
+  if (n < 2) return fail(fmt::format("n must be at least 2, got {}", n));
+  if (!(std::isfinite(mu) && mu >= 0.0)) return fail(fmt::format("mu must be >= 0, got {}", mu));
+  if (!(phi_init > 0.0 && phi_init < 1.0))
+    return fail(fmt::format("phi-init must lie in (0, 1), got {}", phi_init));
+  if (!(std::isfinite(kt_ratio) && kt_ratio >= 0.0))
+    return fail(fmt::format("kt-ratio must be >= 0, got {}", kt_ratio));
+  if (prep != "frictionless" && prep != "frictional")
+    return fail(fmt::format("prep must be frictionless or frictional, got '{}'", prep));
+  if (history != "static" && history != "none" && history.rfind("reset=", 0) != 0)
+    return fail(fmt::format("history must be static, reset=K or none, got '{}'", history));
+  if (history.rfind("reset=", 0) == 0) {
+    const std::string k = history.substr(6);
+    const bool digits = !k.empty() && k.size() < 10 &&
+                        std::all_of(k.begin(), k.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+    if (!digits || std::stol(k) < 1)
+      return fail(fmt::format("history reset=K needs an integer K >= 1, got '{}'", history));
+  }
+  if (!(resolution > 0.0 && resolution < 0.1))
+    return fail(fmt::format("resolution must lie in (0, 0.1), got {}", resolution));
+  if (!(first_step >= resolution && first_step < phi_init))
+    return fail(fmt::format("first step must lie in [resolution, phi-init), got {}", first_step));
+  if (!(max_step >= first_step && max_step < phi_init))
+    return fail(fmt::format("max step must lie in [first step, phi-init), got {}", max_step));
+  if (!(step_fraction > 0.0 && step_fraction <= 1.0))
+    return fail(fmt::format("step fraction must lie in (0, 1], got {}", step_fraction));
+  if (!(unjammed_energy > 0.0 && std::isfinite(unjammed_energy)))
+    return fail(fmt::format("unjammed energy must be > 0, got {}", unjammed_energy));
+  if (!(fit_pressure_max > 0.0 && std::isfinite(fit_pressure_max)))
+    return fail(fmt::format("fit pressure window must be > 0, got {}", fit_pressure_max));
+  if (max_trials < 1) return fail(fmt::format("max trials must be >= 1, got {}", max_trials));
+  return minimiser.is_valid(why);
+}
+
+namespace {
+
+template <int D>
+struct Relaxation {
+  Packing<D> packing;
+  minimise::Summary summary;
+  PackingMeasures measures;
+  bool unjammed = false;
+  double seconds = 0.0;
+};
+
+// Relaxes p at fixed box. The run stops early once the energy falls below the unjamming
+// threshold: the minimum it would reach lies lower still.
+template <int D>
+Relaxation<D> relax(Packing<D> p, const DecompressionConfig& config) {
+  const auto start = std::chrono::steady_clock::now();
+  System<D> system(p);
+  Eigen::VectorXd x = System<D>::coordinates_of(p);
+  const double threshold = config.unjammed_energy * p.size();
+  const minimise::Callback stop_when_unjammed = [threshold](const minimise::Progress& progress) {
+    return progress.energy >= threshold;
+  };
+  Relaxation<D> r;
+  r.summary = minimise::minimise(config.method, system, x, config.minimiser, stop_when_unjammed);
+  system.store_positions(x, p);
+  r.measures = measure(system, x, packing_fraction(p));
+  r.unjammed = r.summary.termination == minimise::Termination::StoppedByCallback ||
+               r.measures.energy_per_particle < config.unjammed_energy ||
+               r.measures.rattlers == p.size();
+  r.packing = std::move(p);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+template <int D>
+TraceRow row_of(int step, const Relaxation<D>& r) {
+  return {step, r.measures, r.summary.iterations, r.summary.force_evals, r.seconds};
+}
+
+// Next step: a fraction of the distance to phi_c estimated from the last two states.
+double next_step(const DecompressionConfig& config, const std::vector<TraceRow>& trace,
+                 double current, double ceiling) {
+  double proposal = current;
+  if (trace.size() >= 2) {
+    const auto& a = trace[trace.size() - 2].measures;
+    const auto& b = trace.back().measures;
+    const double slope = (a.pressure - b.pressure) / (a.phi - b.phi);
+    if (slope > 0.0) proposal = config.step_fraction * b.pressure / slope;
+  }
+  return std::clamp(proposal, config.resolution, std::min(config.max_step, ceiling));
+}
+
+}  // namespace
+
+template <int D>
+DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config) {
+  auto start = random_packing<D>(default_diameters<D>(config.n), config.phi_init, config.seed);
+  start.mu = config.mu;
+  start.kt = config.kt_ratio * start.kn;
+  auto r = relax(std::move(start), config);
+  if (r.unjammed)
+    throw RunError(fmt::format("the packing at phi-init = {} is not jammed (energy per particle "
+                               "{:.3g}); start from a larger --phi-init",
+                               config.phi_init, r.measures.energy_per_particle));
+  if (!r.summary.converged())
+    throw RunError(fmt::format("the preparation at phi = {} did not converge: {}", config.phi_init,
+                               r.summary.brief_report()));
+  DecompressionProgress<D> progress;
+  progress.trace.push_back(row_of(0, r));
+  progress.force_evals = r.summary.force_evals;
+  progress.wall_seconds = r.seconds;
+  progress.step_size = config.first_step;
+  progress.step_ceiling = config.max_step;
+  progress.jammed = std::move(r.packing);
+  return progress;
+}
+
+template <int D>
+void continue_decompression(const DecompressionConfig& config, DecompressionProgress<D>& progress,
+                            const DecompressionHooks<D>& hooks) {
+  const auto report = [&](TrialOutcome outcome, double phi, const minimise::Summary& summary) {
+    if (hooks.after_step) hooks.after_step(progress, TrialReport{outcome, phi, summary});
+  };
+  while (!progress.finished) {
+    if (progress.step_size < config.resolution || progress.trials >= config.max_trials) {
+      progress.finished = true;
+      report(TrialOutcome::Finished, progress.trace.back().measures.phi, {});
+      break;
+    }
+    Packing<D> trial = progress.jammed;
+    scale_to_packing_fraction(trial, packing_fraction(trial) - progress.step_size);
+    const double phi_trial = packing_fraction(trial);
+    auto r = relax(std::move(trial), config);
+    ++progress.trials;
+    progress.force_evals += r.summary.force_evals;
+    progress.wall_seconds += r.seconds;
+    if (r.unjammed || !r.summary.converged()) {
+      // Keep the last jammed state; try half the step from there.
+      (r.unjammed ? progress.unjammed_trials : progress.unconverged_trials) += 1;
+      progress.step_size *= 0.5;
+      progress.step_ceiling = progress.step_size;
+      report(r.unjammed ? TrialOutcome::Unjammed : TrialOutcome::Unconverged, phi_trial, r.summary);
+      continue;
+    }
+    progress.trace.push_back(row_of(static_cast<int>(progress.trace.size()), r));
+    progress.jammed = std::move(r.packing);
+    progress.step_size = next_step(config, progress.trace, progress.step_size, progress.step_ceiling);
+    report(TrialOutcome::Accepted, phi_trial, r.summary);
+  }
+}
+
+template <int D>
+DecompressionResult decompression_result(const DecompressionConfig& config,
+                                         const DecompressionProgress<D>& progress) {
+  DecompressionResult result;
+  std::vector<JammedSample> samples;
+  for (const auto& row : progress.trace)
+    samples.push_back({row.measures.phi, row.measures.pressure, row.measures.z});
+  result.fit = fit_jamming_point(samples, config.fit_pressure_max);
+  result.last_jammed = progress.trace.back().measures;
+  result.steps = static_cast<long>(progress.trace.size()) - 1;
+  result.force_evals = progress.force_evals;
+  result.wall_seconds = progress.wall_seconds;
+  result.converged = progress.finished && progress.step_size < config.resolution && result.fit.ok;
+  return result;
+}
+
+#define LOOSEPACK_INSTANTIATE(D)                                                              \
+  template DecompressionProgress<D> prepare_decompression<D>(const DecompressionConfig&);     \
+  template void continue_decompression<D>(const DecompressionConfig&, DecompressionProgress<D>&, \
+                                          const DecompressionHooks<D>&);                      \
+  template DecompressionResult decompression_result<D>(const DecompressionConfig&,            \
+                                                       const DecompressionProgress<D>&);
+LOOSEPACK_INSTANTIATE(2)
+LOOSEPACK_INSTANTIATE(3)
+
+}  // namespace loosepack

@@ -2,6 +2,8 @@
 // What every minimiser shares: the problem it is given, its options, its stopping rule and
 // the summary it returns (DESIGN.md section 4).
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <concepts>
 #include <functional>
 #include <optional>
@@ -47,7 +49,7 @@ struct Options {
   double max_step = 0.1;        // cap on one particle's displacement per step (lengths)
 
   // FIRE 2.0, Guenole et al., Comput. Mater. Sci. 173, 109584 (2020), table 1.
-  double fire_dt0 = 0.1;
+  double fire_dt0 = 0.05;  // for k_n = 1, unit mass: dt_max = 0.5 stays below the stability limit
   double fire_dt_max_factor = 10.0;
   double fire_dt_min_factor = 0.02;
   int fire_n_delay = 20;
@@ -101,5 +103,59 @@ inline bool force_converged(double max_force, double force_scale, const Options&
 inline double relative_residual(double max_force, double force_scale) {
   return force_scale > 0.0 ? max_force / force_scale : (max_force > 0.0 ? max_force : 0.0);
 }
+
+// Bookkeeping shared by the minimisers; not part of the public interface.
+namespace detail {
+
+// What is reported about one evaluated state.
+struct Measure {
+  double energy = 0.0;
+  double max_force = 0.0;
+  double force_scale = 0.0;
+  double residual() const { return relative_residual(max_force, force_scale); }
+};
+
+// Measured right after p.evaluate(), since force_scale() refers to the last evaluation.
+template <Problem P>
+Measure measure(const P& p, double energy, const Eigen::VectorXd& f) {
+  return {energy, static_cast<double>(p.max_block_norm(f)), static_cast<double>(p.force_scale())};
+}
+
+inline bool all_finite(double energy, const Eigen::VectorXd& f) {
+  return std::isfinite(energy) && f.allFinite();
+}
+
+// Counts evaluations and iterations, applies the stopping rule, the callback and the stall
+// window, and fills the Summary. Throws InputError when the options are not valid.
+class Monitor {
+ public:
+  Monitor(Method method, const Options& o, const Callback& cb);
+
+  bool budget_left() const { return evals_ < o_.max_force_evals; }
+  void count_eval() { ++evals_; }
+  long force_evals() const { return evals_; }
+  long iterations() const { return iterations_; }
+  bool converged(const Measure& m) const {
+    return force_converged(m.max_force, m.force_scale, o_);
+  }
+  // Sets the reference residual of the stall window from the initial state.
+  void start(const Measure& m);
+  // Ends one iteration at state m: calls the callback, then applies the stopping rule (which
+  // wins over a callback asking to stop), the callback's answer and the stall window.
+  std::optional<Termination> end_iteration(const Measure& m);
+  Summary finish(Termination t, const Measure& m) const;
+
+ private:
+  const Options& o_;
+  const Callback& cb_;
+  Method method_;
+  std::chrono::steady_clock::time_point t0_;
+  long evals_ = 0;
+  long iterations_ = 0;
+  double best_residual_ = 0.0;
+  long since_best_ = 0;
+};
+
+}  // namespace detail
 
 }  // namespace loosepack::minimise

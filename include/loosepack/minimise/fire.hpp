@@ -1,0 +1,90 @@
+#pragma once
+// FIRE 2.0: Guenole et al., Comput. Mater. Sci. 173, 109584 (2020), algorithm 2 with
+// semi-implicit Euler and unit masses. It uses forces only, so it stays valid where the
+// force is not the gradient of the energy (the energy is only reported).
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Core>
+
+#include "loosepack/minimise/options.hpp"
+
+namespace loosepack::minimise {
+
+// Minimises from x (in/out). On return x is the last evaluated state, or on divergence the
+// last state with finite energy and force; the summary describes that state.
+template <Problem P>
+Summary fire(P& problem, Eigen::VectorXd& x, const Options& o, const Callback& cb = {}) {
+  detail::Monitor mon(Method::Fire, o, cb);
+  const Eigen::Index n = x.size();
+  if (static_cast<Eigen::Index>(problem.size()) != n)
+    throw std::invalid_argument("fire: x and problem differ in size");
+
+  Eigen::VectorXd f(n);
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd dx = Eigen::VectorXd::Zero(n);  // last move dt v, after the cap
+  Eigen::VectorXd x_prev(n);
+
+  mon.count_eval();
+  double e = problem.evaluate(x, f);
+  detail::Measure cur = detail::measure(problem, e, f);
+  if (!detail::all_finite(e, f)) return mon.finish(Termination::Diverged, cur);
+  if (mon.converged(cur)) return mon.finish(Termination::Converged, cur);
+  mon.start(cur);
+
+  const double dt_max = o.fire_dt_max_factor * o.fire_dt0;
+  const double dt_min = o.fire_dt_min_factor * o.fire_dt0;
+  double dt = o.fire_dt0;
+  double alpha = o.fire_alpha0;
+  long n_pos = 0;
+  long n_neg = 0;
+
+  for (long it = 0;; ++it) {
+    if (!mon.budget_left()) return mon.finish(Termination::BudgetExhausted, cur);
+    x_prev = x;
+
+    if (f.dot(v) > 0.0) {
+      n_neg = 0;
+      if (++n_pos > o.fire_n_delay) {
+        dt = std::min(dt * o.fire_f_inc, dt_max);
+        alpha *= o.fire_f_alpha;
+      }
+    } else {
+      n_pos = 0;
+      // Uphill for this long: the state is stuck, not converging.
+      if (++n_neg > o.fire_n_negative_max) return mon.finish(Termination::Stalled, cur);
+      // The initial delay keeps dt from collapsing while v builds up from rest.
+      if (!(o.fire_initial_delay && it < o.fire_n_delay)) {
+        dt = std::max(dt * o.fire_f_dec, dt_min);
+        alpha = o.fire_alpha0;
+      }
+      // Half the last move back: the state has just overshot the valley floor.
+      x.noalias() -= 0.5 * dx;
+      v.setZero();
+    }
+
+    v.noalias() += dt * f;
+    const double f_norm = f.norm();
+    if (f_norm > 0.0) {
+      const double mix = alpha * v.norm() / f_norm;
+      v = (1.0 - alpha) * v + mix * f;
+    }
+
+    dx.noalias() = dt * v;
+    const double largest = problem.max_block_norm(dx);
+    if (largest > o.max_step) dx *= o.max_step / largest;
+    x += dx;
+
+    mon.count_eval();
+    e = problem.evaluate(x, f);
+    if (!detail::all_finite(e, f)) {
+      x = x_prev;
+      return mon.finish(Termination::Diverged, cur);
+    }
+    cur = detail::measure(problem, e, f);
+    if (auto t = mon.end_iteration(cur)) return mon.finish(*t, cur);
+  }
+}
+
+}  // namespace loosepack::minimise

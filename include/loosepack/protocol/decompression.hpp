@@ -1,0 +1,108 @@
+#pragma once
+// The decompression protocol (DESIGN.md section 4): a random start compressed to phi_i and
+// relaxed, then decompressed in adaptive steps, re-relaxed after each, until a step of the
+// set resolution unjams it; then phi_c and z_c are extrapolated.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "loosepack/analysis/measure.hpp"
+#include "loosepack/core/packing.hpp"
+#include "loosepack/minimise/options.hpp"
+#include "loosepack/protocol/jamming_point.hpp"
+
+namespace loosepack {
+
+// Default over-compressed start: above random close packing of the default scene
+// (3D monodisperse phi_c ~ 0.64, 2D bidisperse 1:1.4 phi_c ~ 0.84).
+inline double default_phi_init(int dim) { return dim == 2 ? 0.86 : 0.65; }
+
+struct DecompressionConfig {
+  int dim = 3;
+  int n = 1024;
+  double mu = 0.0;
+  std::uint64_t seed = 1;
+  double phi_init = 0.65;
+  minimise::Method method = minimise::Method::Fire;
+  double kt_ratio = 1.0;
+  std::string prep = "frictionless";  // friction during the compression: frictionless, frictional
+  std::string history = "static";     // contact history: static, reset=K, none
+  double resolution = 1e-6;       // smallest decompression step in phi
+  double first_step = 1e-3;       // first decompression step
+  double max_step = 5e-3;         // largest decompression step
+  double step_fraction = 0.5;     // step = this x estimated distance to phi_c
+  double unjammed_energy = 1e-16; // energy per particle (k_n d^2) below which it is unjammed
+  double fit_pressure_max = 1e-4; // fit window of the jamming-point fits (k_n / d^(D-2))
+  int max_trials = 100000;        // minimisations after the preparation, a guard only
+  minimise::Options minimiser;
+
+  // True when every field is in range; otherwise names the first bad one in *why.
+  bool is_valid(std::string* why) const;
+};
+
+// One accepted (jammed) state, as written to trace.csv. iterations, force_evals and seconds
+// are those of the minimisation that produced the state.
+struct TraceRow {
+  int step = 0;
+  PackingMeasures measures;
+  long iterations = 0;
+  long force_evals = 0;
+  double seconds = 0.0;
+};
+
+// Everything a run needs to continue after a kill: the checkpoint holds exactly this.
+template <int D>
+struct DecompressionProgress {
+  Packing<D> jammed;  // last accepted jammed state
+  std::vector<TraceRow> trace;
+  double step_size = 0.0;     // next decompression step to try
+  double step_ceiling = 0.0;  // steps stay below half of the last one that unjammed
+  long trials = 0;            // minimisations after the preparation
+  int unjammed_trials = 0;
+  int unconverged_trials = 0;
+  long force_evals = 0;       // over every minimisation, rejected ones included
+  double wall_seconds = 0.0;  // over every session of the run
+  bool finished = false;
+};
+
+struct DecompressionResult {
+  JammingPointFit fit;
+  PackingMeasures last_jammed;
+  long steps = 0;
+  long force_evals = 0;
+  double wall_seconds = 0.0;
+  bool converged = false;  // every accepted state converged and the fit is defined
+};
+
+// What became of one trial step.
+enum class TrialOutcome { Accepted, Unjammed, Unconverged, Finished };
+
+struct TrialReport {
+  TrialOutcome outcome = TrialOutcome::Accepted;
+  double phi = 0.0;  // packing fraction of the trial
+  minimise::Summary summary;
+};
+
+// Hooks of a run: after_step is called after every trial with the progress so far (to
+// checkpoint and report); an accepted trial is the last row of progress.trace.
+template <int D>
+struct DecompressionHooks {
+  std::function<void(const DecompressionProgress<D>&, const TrialReport&)> after_step;
+};
+
+// The relaxed random start at phi_init: the first accepted state. Throws RunError if the
+// minimisation does not converge or the state is not jammed.
+template <int D>
+DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config);
+
+// Continues from progress until the step falls below the resolution.
+template <int D>
+void continue_decompression(const DecompressionConfig& config, DecompressionProgress<D>& progress,
+                            const DecompressionHooks<D>& hooks);
+
+template <int D>
+DecompressionResult decompression_result(const DecompressionConfig& config,
+                                         const DecompressionProgress<D>& progress);
+
+}  // namespace loosepack

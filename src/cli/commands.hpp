@@ -1,0 +1,20 @@
+#pragma once
+// The subcommands of the loosepack executable. Each registers its flags on a subcommand of
+// app and returns it with the function that runs it (exit 0 success, 1 run failed); bad
+// input is thrown as InputError and becomes exit 2 in main.
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace loosepack::cli {
+
+struct Command {
+  CLI::App* app;
+  std::function<int()> run;
+};
+
+Command add_decompress(CLI::App& app);
+Command add_minimise(CLI::App& app);
+Command add_export(CLI::App& app);
+
+}  // namespace loosepack::cli

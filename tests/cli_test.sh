@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# End-to-end checks of the loosepack executable: exit codes, messages naming bad values,
+# the output files of a small decompression, and resuming a killed run.
+# Usage: cli_test.sh LOOSEPACK_BINARY SCENES_DIR
+set -uo pipefail
+bin=$1
+scenes=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+
+pass() { passes=$((passes + 1)); }
+fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
+
+# expect CODE PATTERN -- ARGS...: exit code CODE and stderr matching PATTERN.
+expect() {
+  local code=$1 pattern=$2
+  shift 3
+  "$bin" "$@" >"$work/out" 2>"$work/err"
+  local got=$?
+  if [ "$got" -ne "$code" ]; then
+    fail "loosepack $* exited $got, expected $code; stderr: $(head -c 300 "$work/err")"
+  elif [ -n "$pattern" ] && ! grep -qiE -- "$pattern" "$work/err"; then
+    fail "loosepack $*: stderr does not mention '$pattern': $(head -c 300 "$work/err")"
+  else
+    pass
+  fi
+}
+
+expect 0 "" -- --help
+expect 0 "" -- decompress --help
+expect 2 "" -- frobnicate
+expect 2 "n must be at least 2, got 1" -- decompress --n 1 --out "$work/a"
+expect 2 "--n|n must" -- decompress --n -5 --out "$work/a"
+expect 2 "phi-init" -- decompress --phi-init 1.5 --out "$work/a"
+expect 2 "phi-init" -- decompress --phi-init 0 --out "$work/a"
+expect 2 "phi-init.*nan" -- decompress --phi-init nan --out "$work/a"
+expect 2 "mu" -- decompress --mu -1 --out "$work/a"
+expect 2 "mu.*nan|nan" -- decompress --mu nan --out "$work/a"
+expect 2 "dim" -- decompress --dim 4 --out "$work/a"
+expect 2 "minimiser.*newton" -- decompress --minimiser newton --out "$work/a"
+expect 2 "history.*sometimes" -- decompress --history sometimes --out "$work/a"
+expect 2 "reset=0" -- decompress --history reset=0 --out "$work/a"
+expect 2 "prep.*warm" -- decompress --prep warm --out "$work/a"
+expect 2 "seed" -- decompress --seed abc --out "$work/a"
+expect 2 "/proc" -- decompress --n 64 --dim 2 --out /proc/loosepack-test
+expect 2 "resume.*no checkpoint" -- decompress --resume "$work/nowhere"
+[ ! -e "$work/a" ] && pass || fail "a refused run created its output folder"
+
+# State files: malformed ones are refused naming the problem.
+printf '{"format": "loosepack-state/1", "dim": 3' >"$work/truncated.json"
+expect 2 "truncated.json" -- minimise "$work/truncated.json" --out "$work/o.json"
+expect 2 "missing.json" -- minimise "$work/missing.json" --out "$work/o.json"
+printf '{"format": "loosepack-state/1", "dim": 2, "box": [5, 5], "mu": 0, "diameters": [1, -1], "positions": [[1, 1], [3, 3]]}' >"$work/negative.json"
+expect 2 "diameters" -- minimise "$work/negative.json" --out "$work/o.json"
+expect 2 "" -- minimise "$scenes/s2d_086.json" --out "$work/o.json" --tol -1
+[ ! -e "$work/o.json" ] && pass || fail "a refused minimise wrote its output"
+
+# Minimise a shared scene and export it.
+expect 0 "" -- minimise "$scenes/s2d_086.json" --out "$work/relaxed.json" --report "$work/report.json" --quiet
+grep -q '"converged": true' "$work/report.json" && pass || fail "minimise report not converged"
+grep -q '"termination": "converged"' "$work/report.json" && pass || fail "minimise report lacks termination"
+expect 0 "" -- export "$work/relaxed.json" --xyz "$work/relaxed.xyz"
+[ "$(head -n1 "$work/relaxed.xyz")" = "1024" ] && pass || fail "xyz first line is not N"
+expect 1 "did not converge" -- minimise "$scenes/s3d_065.json" --out "$work/b.json" --max-evals 10
+
+# A small decompression: outputs, exact trace header, bad --out reuse.
+run="$work/run2d"
+expect 0 "" -- decompress --dim 2 --n 64 --seed 3 --out "$run" --quiet
+for f in summary.json trace.csv jammed.json checkpoint.json; do
+  [ -s "$run/$f" ] && pass || fail "decompress did not write $f"
+done
+header=$(head -n1 "$run/trace.csv")
+[ "$header" = "step,phi,pressure,energy_per_particle,z,contacts,rattlers,sliding_fraction,max_residual,iterations,force_evals,seconds" ] \
+  && pass || fail "trace.csv header is '$header'"
+for key in dim n mu seed phi_c z_c phi_c_err z_c_err steps force_evaluations wall_seconds converged last_jammed; do
+  grep -q "\"$key\"" "$run/summary.json" && pass || fail "summary.json lacks $key"
+done
+expect 2 "already holds a run" -- decompress --dim 2 --n 64 --out "$run"
+expect 2 "do not pass --n" -- decompress --resume "$run" --n 10
+expect 0 "" -- decompress --resume "$run" --quiet
+
+# Kill a run mid-way, resume it, and compare with the uninterrupted run.
+killed="$work/killed"
+"$bin" decompress --dim 2 --n 64 --seed 3 --out "$killed" --quiet &
+pid=$!
+for _ in $(seq 1 200); do
+  [ -f "$killed/trace.csv" ] && [ "$(wc -l <"$killed/trace.csv")" -ge 4 ] && break
+  sleep 0.02
+done
+kill -9 "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+expect 0 "" -- decompress --resume "$killed" --quiet
+cut -d, -f1-11 "$run/trace.csv" >"$work/t1"
+cut -d, -f1-11 "$killed/trace.csv" >"$work/t2"
+cmp -s "$work/t1" "$work/t2" && pass || fail "resumed trace differs from the uninterrupted one"
+cmp -s "$run/jammed.json" "$killed/jammed.json" && pass || fail "resumed jammed.json differs"
+
+echo "$passes passed, $failures failed"
+[ "$failures" -eq 0 ]
