@@ -10,11 +10,14 @@ add_executable(loosepack_tests
   test_minimisers.cpp
   test_state_io.cpp
   test_jamming_fit.cpp
+  test_validation.cpp
 )
 target_link_libraries(loosepack_tests PRIVATE loosepack_core Catch2::Catch2)
 target_compile_definitions(loosepack_tests PRIVATE LOOSEPACK_SCENES_DIR="${PROJECT_SOURCE_DIR}/data/scenes"
   LOOSEPACK_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 catch_discover_tests(loosepack_tests TEST_SPEC "~[validation]" PROPERTIES LABELS fast)
+catch_discover_tests(loosepack_tests TEST_SPEC "[validation]" TEST_PREFIX "validation: "
+                     PROPERTIES LABELS validation TIMEOUT 1800)
 
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:loosepack>
          ${PROJECT_SOURCE_DIR}/data/scenes)

@@ -396,3 +396,53 @@ TEST_CASE("method and termination names", "[minimise]") {
   CHECK(line.find("converged") != std::string::npos);
   CHECK(line.find('\n') == std::string::npos);
 }
+
+// Packings: the real problem. Every method must relax a small packing well above jamming,
+// and a start from huge overlaps (coincident centres included) must not blow up.
+#include "loosepack/energy/system.hpp"
+
+namespace {
+
+template <int D>
+void check_relaxes_packing(lm::Method m, loosepack::Packing<D> p) {
+  loosepack::System<D> system(p);
+  Eigen::VectorXd x = loosepack::System<D>::coordinates_of(p);
+  const Eigen::VectorXd start = x;
+  const lm::Options o;
+  const lm::Summary s = lm::minimise(m, system, x, o);
+  INFO(s.brief_report());
+  REQUIRE(s.converged());
+  Eigen::VectorXd f;
+  const double e = system.evaluate(x, f);
+  CHECK(std::isfinite(e));
+  CHECK(e > 0.0);  // still jammed: the test is about relaxing, not emptying, the packing
+  CHECK(system.max_block_norm(f) <= std::max(o.tol * system.force_scale(), o.abs_tol));
+  // Newton's third law: the forces of a periodic packing sum to zero.
+  Eigen::Matrix<double, D, 1> total = Eigen::Matrix<double, D, 1>::Zero();
+  for (int i = 0; i < p.size(); ++i) total += f.template segment<D>(D * i);
+  CHECK(total.norm() < 1e-12);
+  // Nothing flew off: no particle moved further than the box side.
+  CHECK(system.max_block_norm(x - start) < p.box.side);
+}
+
+}  // namespace
+
+TEST_CASE("every minimiser relaxes a small packing", "[minimise]") {
+  const lm::Method m = GENERATE(from_range(std::begin(all_methods), std::end(all_methods)));
+  INFO(name(m));
+  SECTION("2D bidisperse") {
+    check_relaxes_packing(m, loosepack::random_packing<2>(loosepack::default_diameters<2>(64), 0.9, 2));
+  }
+  SECTION("3D monodisperse") {
+    check_relaxes_packing(m, loosepack::random_packing<3>(loosepack::default_diameters<3>(128), 0.7, 2));
+  }
+}
+
+TEST_CASE("every minimiser survives a start from huge overlaps", "[minimise]") {
+  const lm::Method m = GENERATE(from_range(std::begin(all_methods), std::end(all_methods)));
+  INFO(name(m));
+  auto p = loosepack::random_packing<3>(loosepack::default_diameters<3>(128), 0.95, 9);
+  p.positions[1] = p.positions[0];
+  p.positions[2] = p.positions[0] + Eigen::Vector3d(1e-9, 0, 0);
+  check_relaxes_packing(m, p);
+}
