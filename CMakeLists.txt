@@ -30,6 +30,7 @@ add_library(loosepack_core
   src/core/packing.cpp
   src/neighbor/verlet_list.cpp
   src/energy/system.cpp
+  src/energy/energy_anchor.cpp
   src/analysis/rattlers.cpp
   src/minimise/minimisers.cpp
   src/io/state_json.cpp

@@ -2,6 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include <fmt/format.h>
 
@@ -10,7 +15,7 @@
 namespace loosepack {
 
 template <int D, class T>
-System<D, T>::System(const Packing<D>& packing, double skin)
+System<D, T>::System(const Packing<D>& packing, double skin, double inner_skin)
     : box_(packing.box), normal_{packing.kn}, particles_(packing.size()) {
   radii_.reserve(packing.diameters.size());
   for (double d : packing.diameters) radii_.push_back(0.5 * d);
@@ -22,52 +27,265 @@ System<D, T>::System(const Packing<D>& packing, double skin)
         "would touch two images of another; use more particles",
         box_.side, d_max));
   skin_ = std::min(skin, 0.5 * box_.side - d_max - 1e-12 * box_.side);
-}
+  inner_skin_ = std::min(inner_skin, skin_);
 
-template <int D, class T>
-void System<D, T>::refresh_list(const Eigen::VectorXd& x) {
-  if (list_needs_build_ || list_.needs_rebuild(x.data())) {
-    list_.build(box_, x.data(), radii_, skin_);
-    list_needs_build_ = false;
+  const auto n = static_cast<std::size_t>(particles_);
+  internal_.resize(n);
+  internal_force_.resize(static_cast<std::size_t>(force_stride) * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < D; ++k)
+      internal_[i].x[k] = packing.positions.size() == n ? packing.positions[i][k] : 0.0;
+    internal_[i].radius = radii_[i];
+  }
+  // The order depends on the packing only (not on the skin), so every evaluation at the same
+  // x sums the same terms in the same order, whatever the history of list builds.
+  order_ = spatial_order(box_, internal_.data(), particles_, d_max);
+  internal_radii_.resize(n);
+  for (std::size_t p = 0; p < n; ++p) {
+    internal_radii_[p] = radii_[static_cast<std::size_t>(order_[p])];
+    internal_[p].radius = internal_radii_[p];
   }
 }
 
-// The one pair loop: calls visit(pair, n, distance, overlap) for every overlapping pair.
+template <int D, class T>
+void System<D, T>::gather_internal_x() {
+  internal_x_.resize(size());
+  for (int p = 0; p < particles_; ++p)
+    for (int k = 0; k < D; ++k) internal_x_[D * p + k] = internal_[static_cast<std::size_t>(p)].x[k];
+}
+
+template <int D, class T>
+void System<D, T>::set_energy_anchor(const Eigen::VectorXd& x_ref) {
+  refresh(x_ref);
+  gather_internal_x();
+  anchor_.reset(list_.pairs(), internal_radii_, normal_.kn, internal_x_);
+  anchored_ = true;
+}
+
+template <int D, class T>
+void System<D, T>::refresh(const Eigen::VectorXd& x) {
+  const double* in = x.data();
+  ListParticle<D>* out = internal_.data();
+  const int* order = order_.data();
+  bool build = list_needs_build_ || list_.reference().size() != internal_.size();
+  bool select = build;
+  if (build) {
+    for (int p = 0; p < particles_; ++p)
+      for (int k = 0; k < D; ++k) out[p].x[k] = in[D * order[p] + k];
+  } else {
+    // The gather and the displacement check in one pass.
+    const ListParticle<D>* ref = list_.candidate_reference().data();
+    double worst = 0.0;
+    for (int p = 0; p < particles_; ++p) {
+      const double* xi = in + D * order[p];
+      double d2 = 0.0;
+      for (int k = 0; k < D; ++k) {
+        const double d = xi[k] - ref[p].x[k];
+        d2 += d * d;
+        out[p].x[k] = xi[k];
+      }
+      worst = std::max(worst, d2);
+    }
+    select = worst > 0.25 * inner_skin_ * inner_skin_;
+  }
+  if (select && !build) {
+    // New candidates come from the list while it holds every pair within the inner skin.
+    const ListParticle<D>* ref = list_.reference().data();
+    double worst = 0.0;
+    for (int p = 0; p < particles_; ++p) {
+      double d2 = 0.0;
+      for (int k = 0; k < D; ++k) d2 += (out[p].x[k] - ref[p].x[k]) * (out[p].x[k] - ref[p].x[k]);
+      worst = std::max(worst, d2);
+    }
+    const double slack = 0.5 * (skin_ - inner_skin_);
+    build = worst > slack * slack;
+  }
+  if (build) {
+    list_.build(box_, out, particles_, skin_);
+    list_needs_build_ = false;
+    imaged_.resize(list_.runs().size());
+  }
+  if (select) {
+    list_.select(out, inner_skin_);
+    const std::size_t candidates = list_.candidates().size();
+    touching_.resize(candidates);
+    contact_distance_.resize(candidates);
+    contact_inverse_.resize(candidates);
+  }
+}
+
+namespace {
+
+// The pair loops hold particle i seen through the periodic image of a run as an imaged
+// record (x_i + shift, -R_i): one subtraction of particle j's (x_j, R_j) then gives
+// (r, -(R_i + R_j)), and squaring gives both |r|^2 and the squared reach. The SSE2 and the
+// plain forms do the same operations in the same order, r = (x_i + shift) - x_j and
+// |r|^2 = (r_x^2 + r_y^2) + r_z^2, so they agree bit for bit, and every evaluation at the
+// same x gives the same bits whatever list build it uses.
+template <int D>
+inline void make_imaged(const ListParticle<D>& a, const ListParticle<D>& shift, ListParticle<D>& out) {
+  for (int k = 0; k < D; ++k) out.x[k] = a.x[k] + shift.x[k];
+  out.radius = -a.radius;
+}
+
+template <int D>
+struct PairGeometry {
+#ifdef __SSE2__
+  __m128d d0, d1;  // (r_x, r_y); 3D (r_z, -reach), 2D (-reach, 0)
+#else
+  double r[D], minus_reach;
+#endif
+  double r2, reach2;
+
+  PairGeometry(const ListParticle<D>& a, const ListParticle<D>& b) {
+#ifdef __SSE2__
+    d0 = _mm_sub_pd(_mm_load_pd(a.x), _mm_load_pd(b.x));
+    d1 = _mm_sub_pd(_mm_load_pd(a.x + 2), _mm_load_pd(b.x + 2));
+    const __m128d q0 = _mm_mul_pd(d0, d0);
+    const __m128d q1 = _mm_mul_pd(d1, d1);
+    const __m128d xy = _mm_add_sd(q0, _mm_unpackhi_pd(q0, q0));
+    if constexpr (D == 3) {
+      r2 = _mm_cvtsd_f64(_mm_add_sd(xy, q1));
+      reach2 = _mm_cvtsd_f64(_mm_unpackhi_pd(q1, q1));
+    } else {
+      r2 = _mm_cvtsd_f64(xy);
+      reach2 = _mm_cvtsd_f64(q1);
+    }
+#else
+    for (int k = 0; k < D; ++k) r[k] = a.x[k] - b.x[k];
+    minus_reach = a.radius - b.radius;
+    r2 = r[0] * r[0] + r[1] * r[1];
+    if constexpr (D == 3) r2 += r[2] * r[2];
+    reach2 = minus_reach * minus_reach;
+#endif
+  }
+
+  bool touching() const { return r2 < reach2; }
+
+  double reach() const {
+#ifdef __SSE2__
+    return -_mm_cvtsd_f64(D == 3 ? _mm_unpackhi_pd(d1, d1) : d1);
+#else
+    return -minus_reach;
+#endif
+  }
+
+  // n = r / |r| from inv = 1 / |r|.
+  void normal(double inv, double* n) const {
+#ifdef __SSE2__
+    _mm_storeu_pd(n, _mm_mul_pd(d0, _mm_set1_pd(inv)));
+    if constexpr (D == 3) _mm_store_sd(n + 2, _mm_mul_sd(d1, _mm_set_sd(inv)));
+#else
+    for (int k = 0; k < D; ++k) n[k] = r[k] * inv;
+#endif
+  }
+};
+
+// f_i += fn n, f_j -= fn n.
+template <int D>
+inline void add_pair_force(double* fi, double* fj, const Vec<D>& n, double fn) {
+#ifdef __SSE2__
+  const __m128d s = _mm_set1_pd(fn);
+  const __m128d f0 = _mm_mul_pd(_mm_loadu_pd(n.data()), s);
+  _mm_store_pd(fi, _mm_add_pd(_mm_load_pd(fi), f0));
+  _mm_store_pd(fj, _mm_sub_pd(_mm_load_pd(fj), f0));
+  if constexpr (D == 3) {
+    const __m128d f1 = _mm_mul_sd(_mm_load_sd(n.data() + 2), s);
+    _mm_store_sd(fi + 2, _mm_add_sd(_mm_load_sd(fi + 2), f1));
+    _mm_store_sd(fj + 2, _mm_sub_sd(_mm_load_sd(fj + 2), f1));
+  }
+#else
+  for (int k = 0; k < D; ++k) {
+    const double fk = fn * n[k];
+    fi[k] += fk;
+    fj[k] -= fk;
+  }
+#endif
+}
+
+}  // namespace
+
+// The one pair loop: calls visit(index, pair, n, distance, overlap) for every overlapping
+// pair, in list order; index is the pair's position in neighbour_list().neighbours(), pair
+// holds internal indices. A first pass, flat and branch-free, collects the touching pairs:
+// whether a pair touches is close to a coin flip, and so are the ends of short runs, which
+// a predictor learns only for small lists evaluated again and again.
 template <int D, class T>
 template <class Visit>
 void System<D, T>::for_each_contact(const Eigen::VectorXd& x, Visit&& visit) {
-  refresh_list(x);
-  const double* pos = x.data();
-  for (const auto& pair : list_.pairs()) {
-    Vec<D> r = pair.shift;
-    for (int k = 0; k < D; ++k) r[k] += pos[D * pair.i + k] - pos[D * pair.j + k];
-    const double reach = radii_[pair.i] + radii_[pair.j];
-    const double r2 = r.squaredNorm();
-    if (r2 >= reach * reach) continue;
-    const double dist = std::sqrt(r2);
+  refresh(x);
+  const ListParticle<D>* particle = internal_.data();
+  const ListParticle<D>* shifts = list_.shift_records().data();
+  const NeighbourRun* runs = list_.runs().data();
+  const CandidatePair* candidate = list_.candidates().data();
+  const int* pair_of = list_.candidate_pairs().data();
+  const int run_count = static_cast<int>(list_.runs().size());
+  const int candidate_count = static_cast<int>(list_.candidates().size());
+  ListParticle<D>* imaged = imaged_.data();
+  for (int r = 0; r < run_count; ++r) make_imaged(particle[runs[r].i], shifts[runs[r].image], imaged[r]);
+
+  int* touching = touching_.data();
+  double* dist = contact_distance_.data();
+  int count = 0;
+  for (int m = 0; m < candidate_count; ++m) {
+    const PairGeometry<D> g(imaged[candidate[m].run], particle[candidate[m].j]);
+    touching[count] = m;
+    dist[count] = g.r2;
+    count += static_cast<int>(g.touching());
+  }
+  // Distances and their reciprocals apart, in a loop of independent square roots and
+  // divisions, off the dependency chains of the contact loop.
+  double* inv = contact_inverse_.data();
+  int c = 0;
+#ifdef __SSE2__
+  for (; c + 1 < count; c += 2) {
+    const __m128d d = _mm_sqrt_pd(_mm_loadu_pd(dist + c));
+    _mm_storeu_pd(dist + c, d);
+    _mm_storeu_pd(inv + c, _mm_div_pd(_mm_set1_pd(1.0), d));
+  }
+#endif
+  for (; c < count; ++c) {
+    dist[c] = std::sqrt(dist[c]);
+    inv[c] = 1.0 / dist[c];
+  }
+  for (c = 0; c < count; ++c) {
+    const CandidatePair& pair = candidate[touching[c]];
+    const NeighbourRun& run = runs[pair.run];
+    const PairGeometry<D> g(imaged[pair.run], particle[pair.j]);
+    Vec<D> n = Vec<D>::UnitX();
     // Coincident centres have no normal; any fixed direction keeps the force finite.
-    const Vec<D> n = dist > 0.0 ? Vec<D>(r / dist) : Vec<D>::UnitX();
-    visit(pair, n, dist, reach - dist);
+    if (dist[c] > 0.0) g.normal(inv[c], n.data());
+    visit(pair_of[touching[c]], CompactPair{run.i, pair.j, run.image}, n, dist[c], g.reach() - dist[c]);
   }
 }
 
 template <int D, class T>
 double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) {
-  force.setZero(size());
+  if (force.size() != size()) force.resize(size());
+  std::fill(internal_force_.begin(), internal_force_.end(), 0.0);
   double energy = 0.0, virial = 0.0, sum_fn = 0.0;
   int contacts = 0;
-  double* f = force.data();
-  for_each_contact(x, [&](const NeighbourPair<D>& pair, const Vec<D>& n, double dist, double overlap) {
-    const double fn = normal_.force(overlap);
-    for (int k = 0; k < D; ++k) {
-      f[D * pair.i + k] += fn * n[k];
-      f[D * pair.j + k] -= fn * n[k];
-    }
-    energy += normal_.energy(overlap);
+  double* f = internal_force_.data();
+  const HarmonicNormal normal = normal_;  // a local copy: the force stores cannot alias it
+  for_each_contact(x, [&](int, const CompactPair& pair, const Vec<D>& n, double dist, double overlap) {
+    const double fn = normal.force(overlap);
+    add_pair_force<D>(f + force_stride * static_cast<std::ptrdiff_t>(pair.i),
+                      f + force_stride * static_cast<std::ptrdiff_t>(pair.j), n, fn);
+    energy += normal.energy(overlap);
     virial += fn * dist;
     sum_fn += fn;
     ++contacts;
   });
+  double* out = force.data();
+  const int* order = order_.data();
+  for (int p = 0; p < particles_; ++p)
+    for (int k = 0; k < D; ++k) out[D * order[p] + k] = f[force_stride * p + k];
+  if (anchored_) {
+    gather_internal_x();
+    energy_change_ = anchor_.change(list_.pairs(), internal_radii_, internal_x_);
+  } else {
+    energy_change_ = 0.0;
+  }
   totals_.energy = energy;
   totals_.pressure = virial / (D * box_.volume());
   totals_.contacts = contacts;
@@ -87,9 +305,16 @@ double System<D, T>::max_block_norm(const Eigen::VectorXd& v) const {
 template <int D, class T>
 std::vector<Contact<D>> System<D, T>::contacts(const Eigen::VectorXd& x) {
   std::vector<Contact<D>> out;
-  for_each_contact(x, [&](const NeighbourPair<D>& pair, const Vec<D>& n, double dist, double overlap) {
-    out.push_back({pair.i, pair.j, n, dist, overlap, normal_.force(overlap)});
+  for_each_contact(x, [&](int, const CompactPair& pair, const Vec<D>& n, double dist, double overlap) {
+    const int i = input_index(pair.i), j = input_index(pair.j);
+    // Reported with i < j in input numbering; n still points from j to i.
+    if (i < j)
+      out.push_back({i, j, n, dist, overlap, normal_.force(overlap)});
+    else
+      out.push_back({j, i, Vec<D>(-n), dist, overlap, normal_.force(overlap)});
   });
+  std::sort(out.begin(), out.end(),
+            [](const Contact<D>& a, const Contact<D>& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
   return out;
 }
 

@@ -90,6 +90,7 @@ bool Options::is_valid(std::string* why) const {
   c.require(cg_max_line_evals >= 1, "cg_max_line_evals", ">= 1", cg_max_line_evals);
 
   c.require(lbfgs_memory >= 1, "lbfgs_memory", ">= 1", lbfgs_memory);
+  c.require(lbfgs_max_restarts >= 0, "lbfgs_max_restarts", ">= 0", lbfgs_max_restarts);
   return c.ok;
 }
 

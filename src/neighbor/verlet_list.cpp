@@ -2,33 +2,77 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 namespace loosepack {
 
+namespace {
+
+constexpr int ipow3(int d) { return d == 0 ? 1 : 3 * ipow3(d - 1); }
+
+// Folds one coordinate into [0, L): x = folded + image * L.
+inline void fold(double x, double side, double& folded, double& image) {
+  image = std::floor(x / side);
+  folded = x - side * image;
+  if (folded >= side) {  // rounding can land exactly on L
+    folded = 0.0;
+    image += 1.0;
+  }
+}
+
+}  // namespace
+
 template <int D>
-bool CellList<D>::build(const Box<D>& box, const double* x, int n, double cutoff) {
+bool CellList<D>::build(const Box<D>& box, const ListParticle<D>* particles, int n, double cutoff) {
   per_side_ = static_cast<int>(std::floor(box.side / cutoff));
   if (per_side_ < 3) return false;
   int cells = 1;
   for (int k = 0; k < D; ++k) cells *= per_side_;
-  particle_cell_.resize(static_cast<std::size_t>(n));
+  const auto count = static_cast<std::size_t>(n);
+  particle_cell_.resize(count);
   cell_start_.assign(static_cast<std::size_t>(cells) + 1, 0);
-  sorted_.resize(static_cast<std::size_t>(n));
+  sorted_.resize(count);
+  slot_.resize(count);
+  folded_.resize(count);
+  image_.resize(static_cast<std::size_t>(D) * count);
   const double scale = per_side_ / box.side;
-  for (int i = 0; i < n; ++i) {
+  const auto cell_of = [&](const ListParticle<D>& p, double* folded, double* image) {
     int c = 0;
     for (int k = D - 1; k >= 0; --k) {
-      const double u = x[D * i + k] - box.side * std::floor(x[D * i + k] / box.side);
-      const int ck = std::min(static_cast<int>(u * scale), per_side_ - 1);
+      fold(p.x[k], box.side, folded[k], image[k]);
+      const int ck = std::min(static_cast<int>(folded[k] * scale), per_side_ - 1);
       c = c * per_side_ + ck;
     }
+    return c;
+  };
+  double u[D], m[D];
+  for (int i = 0; i < n; ++i) {
+    const int c = cell_of(particles[i], u, m);
     particle_cell_[static_cast<std::size_t>(i)] = c;
     ++cell_start_[static_cast<std::size_t>(c) + 1];
   }
   for (int c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
   cursor_.assign(cell_start_.begin(), cell_start_.end() - 1);
-  for (int i = 0; i < n; ++i) sorted_[static_cast<std::size_t>(cursor_[particle_cell_[i]]++)] = i;
+  // Counting sort: stable, so each cell lists its particles by increasing index.
+  for (int i = 0; i < n; ++i) {
+    const int s = cursor_[static_cast<std::size_t>(particle_cell_[static_cast<std::size_t>(i)])]++;
+    sorted_[static_cast<std::size_t>(s)] = i;
+    slot_[static_cast<std::size_t>(i)] = s;
+    auto& f = folded_[static_cast<std::size_t>(s)];
+    cell_of(particles[i], f.x, image_.data() + static_cast<std::ptrdiff_t>(D) * s);
+    f.radius = particles[i].radius;
+  }
   return true;
+}
+
+template <int D>
+bool CellList<D>::build(const Box<D>& box, const double* x, int n, double cutoff) {
+  scratch_.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < D; ++k) scratch_[static_cast<std::size_t>(i)].x[k] = x[D * i + k];
+    scratch_[static_cast<std::size_t>(i)].radius = 0.0;
+  }
+  return build(box, scratch_.data(), n, cutoff);
 }
 
 template <int D>
@@ -59,63 +103,243 @@ void CellList<D>::neighbours_of(int c, int* out) const {
 }
 
 template <int D>
-void VerletList<D>::add_pair_if_close(int i, int j, const Box<D>& box, const double* x,
-                                      const std::vector<double>& radii) {
-  Vec<D> r;
-  for (int k = 0; k < D; ++k) r[k] = x[D * i + k] - x[D * j + k];
-  const Vec<D> image = box.minimum_image(r);
-  const double reach = radii[static_cast<std::size_t>(i)] + radii[static_cast<std::size_t>(j)] + skin_;
-  if (image.squaredNorm() < reach * reach) pairs_.push_back({i, j, image - r});
+std::vector<int> spatial_order(const Box<D>& box, const ListParticle<D>* particles, int n,
+                               double cell_side) {
+  CellList<D> cells;
+  if (!cells.build(box, particles, n, cell_side)) {
+    std::vector<int> identity(static_cast<std::size_t>(n));
+    std::iota(identity.begin(), identity.end(), 0);
+    return identity;
+  }
+  return cells.cell_order();
+}
+
+// Shifts of whole box sides k, k_d in {-1, 0, 1}, sit at sum (k_d + 1) 3^d; any others
+// (unwrapped particles that drifted boxes apart) are appended as met.
+template <int D>
+int VerletList<D>::image_of(const double* k) {
+  bool small = true;
+  int code = 0;
+  for (int d = D - 1; d >= 0; --d) {
+    small = small && std::abs(k[d]) <= 1.0;
+    code = 3 * code + static_cast<int>(k[d]) + 1;
+  }
+  if (small) return code;
+  Vec<D> shift;
+  for (int d = 0; d < D; ++d) shift[d] = k[d] * side_;
+  for (std::size_t s = ipow3(D); s < shifts_.size(); ++s)
+    if (shifts_[s] == shift) return static_cast<int>(s);
+  shifts_.push_back(shift);
+  return static_cast<int>(shifts_.size()) - 1;
+}
+
+template <int D>
+void VerletList<D>::finish_row(int i) {
+  for (const Entry& e : row_) pairs_.push_back({i, e.j, shifts_[static_cast<std::size_t>(e.image)]});
+  // Stable insertion sort by image keeps j ascending within each image.
+  for (std::size_t c = 1; c < row_.size(); ++c) {
+    const Entry v = row_[c];
+    std::size_t e = c;
+    for (; e > 0 && row_[e - 1].image > v.image; --e) row_[e] = row_[e - 1];
+    row_[e] = v;
+  }
+  for (std::size_t c = 0; c < row_.size(); ++c) {
+    if (c == 0 || row_[c].image != row_[c - 1].image) runs_.push_back({i, row_[c].image, 0});
+    neighbours_.push_back(row_[c].j);
+    owners_.push_back(static_cast<int>(runs_.size()) - 1);
+    runs_.back().end = static_cast<int>(neighbours_.size());
+  }
+  row_.clear();
+}
+
+template <int D>
+void VerletList<D>::build_all_pairs(const Box<D>& box, const ListParticle<D>* particles, int n) {
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      double k[D], r2 = 0.0;
+      for (int d = 0; d < D; ++d) {
+        const double r = particles[i].x[d] - particles[j].x[d];
+        k[d] = -std::nearbyint(r / box.side);
+        const double image = r + k[d] * box.side;
+        r2 += image * image;
+      }
+      const double reach = particles[i].radius + particles[j].radius + skin_;
+      if (r2 < reach * reach) row_.push_back({j, image_of(k)});
+    }
+    finish_row(i);
+  }
+}
+
+// For each i in turn, every j > i of the 3^D cells around it: the pairs come out sorted by
+// (i, j) with no global sort. The distance test uses folded positions and is branch-free,
+// as about one candidate in seven is accepted.
+template <int D>
+void VerletList<D>::build_from_cells(const Box<D>& box, int n) {
+  constexpr int stencil = ipow3(D);
+  const int per_side = cells_.cells_per_side();
+  found_.resize(static_cast<std::size_t>(n) + 1);
+  Found* cand = found_.data();
+  for (int i = 0; i < n; ++i) {
+    const int slot_i = cells_.slot_of(i);
+    const ListParticle<D>& pi = cells_.folded(slot_i);
+    const double* image_i = cells_.image(slot_i);
+    int coord[D];
+    for (int d = 0, c = cells_.cell_of_particle(i); d < D; ++d, c /= per_side) coord[d] = c % per_side;
+    // Per axis, the three neighbouring cell coordinates and the box sides they wrap by.
+    int near[D][3], wrap[D][3];
+    for (int d = 0; d < D; ++d)
+      for (int o = 0; o < 3; ++o) {
+        const int raw = coord[d] + o - 1;
+        wrap[d][o] = raw < 0 ? -1 : (raw >= per_side ? 1 : 0);
+        near[d][o] = raw - wrap[d][o] * per_side;
+      }
+    int count = 0;
+    for (int a = 0; a < stencil; ++a) {
+      int cell = 0;
+      double offset[D];
+      for (int d = D - 1, rest = a; d >= 0; --d) {
+        int o = rest;
+        for (int e = 0; e < d; ++e) o /= 3;
+        o %= 3;
+        cell = cell * per_side + near[d][o];
+        offset[d] = wrap[d][o] * box.side;
+      }
+      const int begin = cells_.first(cell), end = cells_.first(cell + 1);
+      for (int s = begin; s < end; ++s) {
+        const ListParticle<D>& pj = cells_.folded(s);
+        double r2 = 0.0;
+        for (int d = 0; d < D; ++d) {
+          const double r = pi.x[d] - pj.x[d] - offset[d];
+          r2 += r * r;
+        }
+        const double reach = pi.radius + pj.radius + skin_;
+        const int j = cells_.cell_order()[static_cast<std::size_t>(s)];
+        cand[count] = {j, s, a};
+        count += static_cast<int>((j > i) & (r2 < reach * reach));
+      }
+    }
+    // Few per particle: insertion sort by partner.
+    for (int c = 1; c < count; ++c) {
+      const Found v = cand[c];
+      int e = c;
+      for (; e > 0 && cand[e - 1].j > v.j; --e) cand[e] = cand[e - 1];
+      cand[e] = v;
+    }
+    for (int c = 0; c < count; ++c) {
+      const double* image_j = cells_.image(cand[c].slot);
+      double k[D];
+      for (int d = 0, rest = cand[c].cell; d < D; ++d, rest /= 3)
+        k[d] = image_j[d] - image_i[d] - wrap[d][rest % 3];
+      row_.push_back({cand[c].j, image_of(k)});
+    }
+    finish_row(i);
+  }
+}
+
+template <int D>
+void VerletList<D>::build(const Box<D>& box, const ListParticle<D>* particles, int n, double skin) {
+  skin_ = skin;
+  side_ = box.side;
+  pairs_.clear();
+  runs_.clear();
+  neighbours_.clear();
+  owners_.clear();
+  row_.clear();
+  shifts_.resize(ipow3(D));
+  for (int code = 0; code < ipow3(D); ++code)
+    for (int d = 0, rest = code; d < D; ++d, rest /= 3)
+      shifts_[static_cast<std::size_t>(code)][d] = (rest % 3 - 1) * side_;
+  double r_max = 0.0;
+  for (int i = 0; i < n; ++i) r_max = std::max(r_max, particles[i].radius);
+  if (cells_.build(box, particles, n, 2.0 * r_max + skin))
+    build_from_cells(box, n);
+  else
+    build_all_pairs(box, particles, n);
+  shift_records_.resize(shifts_.size());
+  for (std::size_t s = 0; s < shifts_.size(); ++s) {
+    for (int d = 0; d < D; ++d) shift_records_[s].x[d] = shifts_[s][d];
+    shift_records_[s].radius = 0.0;
+  }
+  reference_.assign(particles, particles + n);
+  ++builds_;
 }
 
 template <int D>
 void VerletList<D>::build(const Box<D>& box, const double* x, const std::vector<double>& radii,
                           double skin) {
-  const int n = static_cast<int>(radii.size());
-  skin_ = skin;
-  pairs_.clear();
-  const double r_max = *std::max_element(radii.begin(), radii.end());
-  if (cells_.build(box, x, n, 2.0 * r_max + skin)) {
-    constexpr int stencil = D == 2 ? 9 : 27;
-    int adjacent[stencil];
-    for (int c = 0; c < cells_.cell_count(); ++c) {
-      cells_.neighbours_of(c, adjacent);
-      for (const int* pi = cells_.begin(c); pi != cells_.end(c); ++pi)
-        for (int a = 0; a < stencil; ++a)
-          for (const int* pj = cells_.begin(adjacent[a]); pj != cells_.end(adjacent[a]); ++pj)
-            if (*pi < *pj) add_pair_if_close(*pi, *pj, box, x, radii);
-    }
-    // Sorting by (i, j) makes the summation order, and so every bit of the forces,
-    // independent of how particles fall into cells.
-    std::sort(pairs_.begin(), pairs_.end(),
-              [](const auto& a, const auto& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
-  } else {
-    for (int i = 0; i < n; ++i)
-      for (int j = i + 1; j < n; ++j) add_pair_if_close(i, j, box, x, radii);
+  const auto n = radii.size();
+  scratch_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < D; ++k) scratch_[i].x[k] = x[D * i + k];
+    scratch_[i].radius = radii[i];
   }
-  reference_.assign(x, x + static_cast<std::ptrdiff_t>(D) * n);
-  ++builds_;
+  build(box, scratch_.data(), static_cast<int>(n), skin);
+}
+
+template <int D>
+void VerletList<D>::select(const ListParticle<D>* particles, double inner_skin) {
+  inner_skin_ = inner_skin;
+  candidates_.resize(neighbours_.size());
+  candidate_pairs_.resize(neighbours_.size());
+  std::size_t count = 0;
+  for (std::size_t r = 0, k = 0; r < runs_.size(); ++r) {
+    const ListParticle<D>& a = particles[runs_[r].i];
+    const Vec<D>& shift = shifts_[static_cast<std::size_t>(runs_[r].image)];
+    double xi[D];
+    for (int d = 0; d < D; ++d) xi[d] = a.x[d] + shift[d];
+    for (const auto end = static_cast<std::size_t>(runs_[r].end); k < end; ++k) {
+      const ListParticle<D>& b = particles[neighbours_[k]];
+      double r2 = 0.0;
+      for (int d = 0; d < D; ++d) r2 += (xi[d] - b.x[d]) * (xi[d] - b.x[d]);
+      const double reach = a.radius + b.radius + inner_skin;
+      candidates_[count] = {static_cast<int>(r), neighbours_[k]};
+      candidate_pairs_[count] = static_cast<int>(k);
+      count += static_cast<std::size_t>(r2 < reach * reach);
+    }
+  }
+  candidates_.resize(count);
+  candidate_pairs_.resize(count);
+  candidate_reference_.assign(particles, particles + reference_.size());
+  ++selections_;
 }
 
 template <int D>
 bool VerletList<D>::needs_rebuild(const double* x) const {
   if (reference_.empty()) return true;
-  const double limit = 0.25 * skin_ * skin_;
-  const std::size_t n = reference_.size() / D;
-  for (std::size_t i = 0; i < n; ++i) {
+  const double limit = displacement_limit2();
+  bool moved = false;
+  for (std::size_t i = 0; i < reference_.size(); ++i) {
     double d2 = 0.0;
     for (int k = 0; k < D; ++k) {
-      const double d = x[D * i + k] - reference_[D * i + k];
+      const double d = x[D * i + k] - reference_[i].x[k];
       d2 += d * d;
     }
-    if (d2 > limit) return true;
+    moved |= d2 > limit;
   }
-  return false;
+  return moved;
+}
+
+template <int D>
+bool VerletList<D>::needs_rebuild(const ListParticle<D>* particles) const {
+  if (reference_.empty()) return true;
+  const double limit = displacement_limit2();
+  bool moved = false;
+  for (std::size_t i = 0; i < reference_.size(); ++i) {
+    double d2 = 0.0;
+    for (int k = 0; k < D; ++k) {
+      const double d = particles[i].x[k] - reference_[i].x[k];
+      d2 += d * d;
+    }
+    moved |= d2 > limit;
+  }
+  return moved;
 }
 
 template class CellList<2>;
 template class CellList<3>;
 template class VerletList<2>;
 template class VerletList<3>;
+template std::vector<int> spatial_order<2>(const Box<2>&, const ListParticle<2>*, int, double);
+template std::vector<int> spatial_order<3>(const Box<3>&, const ListParticle<3>*, int, double);
 
 }  // namespace loosepack

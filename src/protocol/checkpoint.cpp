@@ -14,7 +14,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Options, tol, abs_tol, max_force_evals, stall
                                    fire_dt0, fire_dt_max_factor, fire_dt_min_factor, fire_n_delay,
                                    fire_f_inc, fire_f_dec, fire_alpha0, fire_f_alpha,
                                    fire_n_negative_max, fire_initial_delay, cg_restart, cg_armijo,
-                                   cg_curvature, cg_max_line_evals, lbfgs_memory)
+                                   cg_curvature, cg_max_line_evals, lbfgs_memory,
+                                   lbfgs_max_restarts)
 }  // namespace minimise
 
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DecompressionConfig, dim, n, mu, seed, phi_init, method, kt_ratio, prep, history,

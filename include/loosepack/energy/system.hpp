@@ -2,6 +2,7 @@
 // Forces, energy and virial pressure of a packing from one pass over a Verlet list. The
 // system is a minimise::Problem: its coordinates are the particle positions, flat, D per
 // particle (unwrapped: the list carries the periodic images).
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -9,6 +10,7 @@
 #include "loosepack/contact/normal.hpp"
 #include "loosepack/contact/tangential.hpp"
 #include "loosepack/core/packing.hpp"
+#include "loosepack/energy/energy_anchor.hpp"
 #include "loosepack/neighbor/verlet_list.hpp"
 
 namespace loosepack {
@@ -36,9 +38,13 @@ template <int D, class Tangential = NoTangential>
 class System {
  public:
   static constexpr double default_skin = 0.3;  // in units of the smallest diameter
+  // The force loop screens only the pairs within inner_skin, reselected from the list
+  // (skin) whenever a particle has moved inner_skin / 2.
+  static constexpr double default_inner_skin = 0.05;
 
   // Takes box, diameters and constants from the packing (positions are passed per call).
-  explicit System(const Packing<D>& packing, double skin = default_skin);
+  explicit System(const Packing<D>& packing, double skin = default_skin,
+                  double inner_skin = default_inner_skin);
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(D) * particles_; }
   int particles() const { return particles_; }
@@ -58,23 +64,54 @@ class System {
   static Eigen::VectorXd coordinates_of(const Packing<D>& packing);
   void store_positions(const Eigen::VectorXd& x, Packing<D>& packing) const;
 
+  // Energy changes measured precisely from x_ref on (minimise::AnchoredEnergy), for
+  // line searches that compare energies near a minimum.
+  void set_energy_anchor(const Eigen::VectorXd& x_ref);
+  void clear_energy_anchor() { anchored_ = false; }
+  // E(x) - E(x_ref) of the last evaluation (0 without an anchor).
+  double energy_change() const { return energy_change_; }
+
+  // The list numbers particles in the internal order; input_index maps back to the input.
   const VerletList<D>& neighbour_list() const { return list_; }
+  int input_index(int internal) const { return order_[static_cast<std::size_t>(internal)]; }
   // Forces a rebuild on the next evaluation (after the caller changed the box, say).
   void invalidate_neighbour_list() { list_needs_build_ = true; }
 
  private:
-  void refresh_list(const Eigen::VectorXd& x);
+  // Copies x into the internal order and rebuilds the list when needed.
+  void refresh(const Eigen::VectorXd& x);
+  void gather_internal_x();
+  // Inlined into each caller so that the visitor's running sums stay in registers.
   template <class Visit>
-  void for_each_contact(const Eigen::VectorXd& x, Visit&& visit);
+  [[gnu::always_inline]] inline void for_each_contact(const Eigen::VectorXd& x, Visit&& visit);
 
   Box<D> box_;
   std::vector<double> radii_;
   HarmonicNormal normal_;
   int particles_ = 0;
   double skin_ = default_skin;
+  double inner_skin_ = default_inner_skin;
+  // Internally particles are stored in a spatial order fixed at construction, so that the
+  // pair loop reads neighbours close in memory; the list holds internal indices.
+  // order_[p] is the input index of internal particle p.
+  std::vector<int> order_;
+  std::vector<ListParticle<D>> internal_;  // positions at the last x, radii
+  // Forces per internal particle, padded to 4 doubles in 3D for aligned pairs of lanes.
+  static constexpr int force_stride = D == 3 ? 4 : 2;
+  std::vector<double> internal_force_;
+  std::vector<int> touching_;               // scratch: the touching pairs,
+  std::vector<double> contact_distance_;    //   their distances
+  std::vector<double> contact_inverse_;     //   and reciprocal distances
+  std::vector<ListParticle<D>> imaged_;     // scratch: particle i of each run, imaged
   VerletList<D> list_;
   bool list_needs_build_ = true;
   ContactTotals totals_;
+  // The anchor sees the internal order: list pairs with internal_radii_ and internal_x_.
+  EnergyAnchor<D> anchor_;
+  bool anchored_ = false;
+  double energy_change_ = 0.0;
+  std::vector<double> internal_radii_;
+  Eigen::VectorXd internal_x_;
 };
 
 }  // namespace loosepack

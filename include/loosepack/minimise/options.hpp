@@ -27,6 +27,18 @@ concept Problem = requires(P& p, const P& cp, const Eigen::VectorXd& x, Eigen::V
   { cp.force_scale() } -> std::convertible_to<double>;
 };
 
+// A problem that can also measure energy changes precisely: after set_energy_anchor(a),
+// energy_change() is E(x) - E(a) of the last evaluation, computed contact by contact from
+// the displacements, so that it keeps full relative precision where E(x) - E(a) formed
+// from two rounded totals would be noise. Energy-based line searches need this near a
+// minimum, where the changes fall below the round-off of the energy itself.
+template <class P>
+concept AnchoredEnergy = requires(P& p, const P& cp, const Eigen::VectorXd& x) {
+  p.set_energy_anchor(x);
+  p.clear_energy_anchor();
+  { cp.energy_change() } -> std::convertible_to<double>;
+};
+
 enum class Method { Fire, Cg, Lbfgs };
 std::optional<Method> parse_method(std::string_view name);
 std::string_view to_string(Method m);
@@ -66,8 +78,10 @@ struct Options {
   double cg_curvature = 0.1;   // |F(a).h| <= c |F(0).h| ends the line search
   int cg_max_line_evals = 40;
 
-  // L-BFGS through NLopt.
+  // L-BFGS through NLopt; restarted from its best point when NLopt's line search runs into
+  // round-off, as long as the previous run made progress.
   int lbfgs_memory = 10;
+  int lbfgs_max_restarts = 50;
 
   // True when every option is in range; otherwise names the first bad one in *why.
   bool is_valid(std::string* why) const;
