@@ -215,7 +215,7 @@ TEST_CASE("written states are one position per line, in the documented field ord
   CHECK(json::parse(text).at("positions").size() == 4);
 }
 
-TEST_CASE("positions are wrapped into [0, L) on input and output", "[io]") {
+TEST_CASE("positions are wrapped into the box on input and output", "[io]") {
   json s = base_state();
   s["positions"][2] = {-1.0, 4.5, 11.0};
   const auto p = state_from_json<3>(s);

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 
 #ifdef __SSE2__
 #include <emmintrin.h>
@@ -105,13 +104,7 @@ void System<D, T>::refresh(const Eigen::VectorXd& x) {
     list_needs_build_ = false;
     imaged_.resize(list_.runs().size());
   }
-  if (select) {
-    list_.select(out, inner_skin_);
-    const std::size_t candidates = list_.candidates().size();
-    touching_.resize(candidates);
-    contact_distance_.resize(candidates);
-    contact_inverse_.resize(candidates);
-  }
+  if (select) list_.select(out, inner_skin_);
 }
 
 namespace {
@@ -162,6 +155,15 @@ struct PairGeometry {
 
   bool touching() const { return r2 < reach2; }
 
+  double distance() const {
+#ifdef __SSE2__
+    const __m128d v = _mm_set_sd(r2);
+    return _mm_cvtsd_f64(_mm_sqrt_sd(v, v));  // std::sqrt would also test for errno
+#else
+    return std::sqrt(r2);
+#endif
+  }
+
   double reach() const {
 #ifdef __SSE2__
     return -_mm_cvtsd_f64(D == 3 ? _mm_unpackhi_pd(d1, d1) : d1);
@@ -207,9 +209,9 @@ inline void add_pair_force(double* fi, double* fj, const Vec<D>& n, double fn) {
 
 // The one pair loop: calls visit(index, pair, n, distance, overlap) for every overlapping
 // pair, in list order; index is the pair's position in neighbour_list().neighbours(), pair
-// holds internal indices. A first pass, flat and branch-free, collects the touching pairs:
-// whether a pair touches is close to a coin flip, and so are the ends of short runs, which
-// a predictor learns only for small lists evaluated again and again.
+// holds internal indices. It screens the candidates only, most of which touch (the inner
+// skin is small), so the branch on touching is mostly taken and cheap even for lists too
+// long for the predictor to learn; over the whole list it would be close to a coin flip.
 template <int D, class T>
 template <class Visit>
 void System<D, T>::for_each_contact(const Eigen::VectorXd& x, Visit&& visit) {
@@ -224,45 +226,22 @@ void System<D, T>::for_each_contact(const Eigen::VectorXd& x, Visit&& visit) {
   ListParticle<D>* imaged = imaged_.data();
   for (int r = 0; r < run_count; ++r) make_imaged(particle[runs[r].i], shifts[runs[r].image], imaged[r]);
 
-  int* touching = touching_.data();
-  double* dist = contact_distance_.data();
-  int count = 0;
   for (int m = 0; m < candidate_count; ++m) {
-    const PairGeometry<D> g(imaged[candidate[m].run], particle[candidate[m].j]);
-    touching[count] = m;
-    dist[count] = g.r2;
-    count += static_cast<int>(g.touching());
-  }
-  // Distances and their reciprocals apart, in a loop of independent square roots and
-  // divisions, off the dependency chains of the contact loop.
-  double* inv = contact_inverse_.data();
-  int c = 0;
-#ifdef __SSE2__
-  for (; c + 1 < count; c += 2) {
-    const __m128d d = _mm_sqrt_pd(_mm_loadu_pd(dist + c));
-    _mm_storeu_pd(dist + c, d);
-    _mm_storeu_pd(inv + c, _mm_div_pd(_mm_set1_pd(1.0), d));
-  }
-#endif
-  for (; c < count; ++c) {
-    dist[c] = std::sqrt(dist[c]);
-    inv[c] = 1.0 / dist[c];
-  }
-  for (c = 0; c < count; ++c) {
-    const CandidatePair& pair = candidate[touching[c]];
-    const NeighbourRun& run = runs[pair.run];
+    const CandidatePair& pair = candidate[m];
     const PairGeometry<D> g(imaged[pair.run], particle[pair.j]);
+    if (!g.touching()) continue;
+    const double dist = g.distance();
+    const NeighbourRun& run = runs[pair.run];
     Vec<D> n = Vec<D>::UnitX();
     // Coincident centres have no normal; any fixed direction keeps the force finite.
-    if (dist[c] > 0.0) g.normal(inv[c], n.data());
-    visit(pair_of[touching[c]], CompactPair{run.i, pair.j, run.image}, n, dist[c], g.reach() - dist[c]);
+    if (dist > 0.0) g.normal(1.0 / dist, n.data());
+    visit(pair_of[m], CompactPair{run.i, pair.j, run.image}, n, dist, g.reach() - dist);
   }
 }
 
 template <int D, class T>
 double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) {
   if (force.size() != size()) force.resize(size());
-  std::fill(internal_force_.begin(), internal_force_.end(), 0.0);
   double energy = 0.0, virial = 0.0, sum_fn = 0.0;
   int contacts = 0;
   double* f = internal_force_.data();
@@ -276,10 +255,14 @@ double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) 
     sum_fn += fn;
     ++contacts;
   });
+  // Back to the input order; the internal forces are left zero for the next evaluation.
   double* out = force.data();
   const int* order = order_.data();
   for (int p = 0; p < particles_; ++p)
-    for (int k = 0; k < D; ++k) out[D * order[p] + k] = f[force_stride * p + k];
+    for (int k = 0; k < D; ++k) {
+      out[D * order[p] + k] = f[force_stride * p + k];
+      f[force_stride * p + k] = 0.0;
+    }
   if (anchored_) {
     gather_internal_x();
     energy_change_ = anchor_.change(list_.pairs(), internal_radii_, internal_x_);

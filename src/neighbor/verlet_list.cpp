@@ -136,16 +136,20 @@ int VerletList<D>::image_of(const double* k) {
 template <int D>
 void VerletList<D>::finish_row(int i) {
   for (const Entry& e : row_) pairs_.push_back({i, e.j, shifts_[static_cast<std::size_t>(e.image)]});
-  // Stable insertion sort by image keeps j ascending within each image.
+  // Stable insertion sort by image keeps j ascending within each image; most rows have one.
   for (std::size_t c = 1; c < row_.size(); ++c) {
     const Entry v = row_[c];
     std::size_t e = c;
     for (; e > 0 && row_[e - 1].image > v.image; --e) row_[e] = row_[e - 1];
     row_[e] = v;
   }
-  for (std::size_t c = 0; c < row_.size(); ++c) {
-    if (c == 0 || row_[c].image != row_[c - 1].image) runs_.push_back({i, row_[c].image, 0});
-    neighbours_.push_back(row_[c].j);
+  int image = -1;
+  for (const Entry& e : row_) {
+    if (e.image != image) {
+      image = e.image;
+      runs_.push_back({i, image, 0});
+    }
+    neighbours_.push_back(e.j);
     owners_.push_back(static_cast<int>(runs_.size()) - 1);
     runs_.back().end = static_cast<int>(neighbours_.size());
   }
@@ -170,67 +174,99 @@ void VerletList<D>::build_all_pairs(const Box<D>& box, const ListParticle<D>* pa
   }
 }
 
-// For each i in turn, every j > i of the 3^D cells around it: the pairs come out sorted by
-// (i, j) with no global sort. The distance test uses folded positions and is branch-free,
-// as about one candidate in seven is accepted.
+// Each cell against itself and the half of its neighbours that come after it, so that every
+// pair is met once; the distance test uses folded positions and is branch-free, as about one
+// pair in seven is accepted. The pairs found are then sorted by (i, j) with a counting sort
+// on i and short insertion sorts.
 template <int D>
 void VerletList<D>::build_from_cells(const Box<D>& box, int n) {
   constexpr int stencil = ipow3(D);
   const int per_side = cells_.cells_per_side();
-  found_.resize(static_cast<std::size_t>(n) + 1);
-  Found* cand = found_.data();
-  for (int i = 0; i < n; ++i) {
-    const int slot_i = cells_.slot_of(i);
-    const ListParticle<D>& pi = cells_.folded(slot_i);
-    const double* image_i = cells_.image(slot_i);
+  const int* index = cells_.cell_order().data();
+  // The base-3 digits of each stencil cell, its offset + 1 along each axis; the forward half
+  // are those after the centre, (stencil - 1) / 2, in this numbering.
+  int digit[stencil][D];
+  for (int a = 0; a < stencil; ++a)
+    for (int d = 0, rest = a; d < D; ++d, rest /= 3) digit[a][d] = rest % 3;
+  constexpr int centre = (stencil - 1) / 2;
+
+  std::size_t count = 0;
+  const ListParticle<D>* folded = &cells_.folded(0);
+  for (int c = 0; c < cells_.cell_count(); ++c) {
+    const int begin = cells_.first(c), end = cells_.first(c + 1);
+    if (begin == end) continue;
+    // The cell's block: its own particles, then those of the forward half of the stencil,
+    // moved by the box sides the stencil wraps across. Scanning one long block per particle
+    // instead of one short cell at a time saves a mispredicted loop exit per cell.
+    block_.clear();
     int coord[D];
-    for (int d = 0, c = cells_.cell_of_particle(i); d < D; ++d, c /= per_side) coord[d] = c % per_side;
-    // Per axis, the three neighbouring cell coordinates and the box sides they wrap by.
-    int near[D][3], wrap[D][3];
-    for (int d = 0; d < D; ++d)
-      for (int o = 0; o < 3; ++o) {
-        const int raw = coord[d] + o - 1;
-        wrap[d][o] = raw < 0 ? -1 : (raw >= per_side ? 1 : 0);
-        near[d][o] = raw - wrap[d][o] * per_side;
-      }
-    int count = 0;
-    for (int a = 0; a < stencil; ++a) {
-      int cell = 0;
+    for (int d = 0, rest = c; d < D; ++d, rest /= per_side) coord[d] = rest % per_side;
+    for (int a = centre; a < stencil; ++a) {
+      int other = 0, wraps = 0;
       double offset[D];
-      for (int d = D - 1, rest = a; d >= 0; --d) {
-        int o = rest;
-        for (int e = 0; e < d; ++e) o /= 3;
-        o %= 3;
-        cell = cell * per_side + near[d][o];
-        offset[d] = wrap[d][o] * box.side;
+      for (int d = D - 1; d >= 0; --d) {
+        const int raw = coord[d] + digit[a][d] - 1;
+        const int wrap = raw < 0 ? -1 : (raw >= per_side ? 1 : 0);
+        other = other * per_side + raw - wrap * per_side;
+        wraps = 3 * wraps + wrap + 1;
+        offset[d] = wrap * box.side;
       }
-      const int begin = cells_.first(cell), end = cells_.first(cell + 1);
-      for (int s = begin; s < end; ++s) {
-        const ListParticle<D>& pj = cells_.folded(s);
+      for (int t = cells_.first(other); t < cells_.first(other + 1); ++t) {
+        Neighbour q;
+        for (int d = 0; d < D; ++d) q.particle.x[d] = folded[t].x[d] + offset[d];
+        q.particle.radius = folded[t].radius + skin_;
+        q.slot = t;
+        q.wraps = wraps;
+        block_.push_back(q);
+      }
+    }
+    if (found_.size() < count + static_cast<std::size_t>(end - begin) * block_.size())
+      found_.resize(2 * (count + static_cast<std::size_t>(end - begin) * block_.size()));
+    Found* out = found_.data();
+    const Neighbour* block = block_.data();
+    const int block_size = static_cast<int>(block_.size());
+    for (int s = begin; s < end; ++s) {
+      const ListParticle<D>& p = folded[s];
+      for (int b = s - begin + 1; b < block_size; ++b) {
+        const ListParticle<D>& q = block[b].particle;
         double r2 = 0.0;
-        for (int d = 0; d < D; ++d) {
-          const double r = pi.x[d] - pj.x[d] - offset[d];
-          r2 += r * r;
-        }
-        const double reach = pi.radius + pj.radius + skin_;
-        const int j = cells_.cell_order()[static_cast<std::size_t>(s)];
-        cand[count] = {j, s, a};
-        count += static_cast<int>((j > i) & (r2 < reach * reach));
+        for (int d = 0; d < D; ++d) r2 += (p.x[d] - q.x[d]) * (p.x[d] - q.x[d]);
+        const double reach = p.radius + q.radius;
+        out[count] = {s, block[b].slot, block[b].wraps};
+        count += static_cast<std::size_t>(r2 < reach * reach);
       }
     }
-    // Few per particle: insertion sort by partner.
-    for (int c = 1; c < count; ++c) {
-      const Found v = cand[c];
-      int e = c;
-      for (; e > 0 && cand[e - 1].j > v.j; --e) cand[e] = cand[e - 1];
-      cand[e] = v;
+  }
+
+  // Orient each pair i < j, with k the box sides to add to x_i - x_j, and sort by (i, j).
+  row_start_.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (std::size_t f = 0; f < count; ++f)
+    ++row_start_[static_cast<std::size_t>(std::min(index[found_[f].slot], index[found_[f].other])) + 1];
+  for (int i = 0; i < n; ++i) row_start_[i + 1] += row_start_[i];
+  sorted_entries_.resize(count);
+  for (std::size_t f = 0; f < count; ++f) {
+    const Found& found = found_[f];
+    const double* image_s = cells_.image(found.slot);
+    const double* image_t = cells_.image(found.other);
+    // x_s - x_t + (image_t - image_s - wrap) L is the separation through the stencil.
+    double k[D];
+    for (int d = 0; d < D; ++d) k[d] = image_t[d] - image_s[d] - (digit[found.wraps][d] - 1);
+    int i = index[found.slot], j = index[found.other];
+    if (i > j) {
+      std::swap(i, j);
+      for (int d = 0; d < D; ++d) k[d] = -k[d];
     }
-    for (int c = 0; c < count; ++c) {
-      const double* image_j = cells_.image(cand[c].slot);
-      double k[D];
-      for (int d = 0, rest = cand[c].cell; d < D; ++d, rest /= 3)
-        k[d] = image_j[d] - image_i[d] - wrap[d][rest % 3];
-      row_.push_back({cand[c].j, image_of(k)});
+    sorted_entries_[static_cast<std::size_t>(row_start_[static_cast<std::size_t>(i)]++)] = {j, image_of(k)};
+  }
+  for (int i = n; i > 0; --i) row_start_[i] = row_start_[i - 1];
+  row_start_[0] = 0;
+  for (int i = 0; i < n; ++i) {
+    row_.assign(sorted_entries_.begin() + row_start_[i], sorted_entries_.begin() + row_start_[i + 1]);
+    for (std::size_t c = 1; c < row_.size(); ++c) {
+      const Entry v = row_[c];
+      std::size_t e = c;
+      for (; e > 0 && row_[e - 1].j > v.j; --e) row_[e] = row_[e - 1];
+      row_[e] = v;
     }
     finish_row(i);
   }

@@ -2,7 +2,6 @@
 // Forces, energy and virial pressure of a packing from one pass over a Verlet list. The
 // system is a minimise::Problem: its coordinates are the particle positions, flat, D per
 // particle (unwrapped: the list carries the periodic images).
-#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -96,12 +95,10 @@ class System {
   // order_[p] is the input index of internal particle p.
   std::vector<int> order_;
   std::vector<ListParticle<D>> internal_;  // positions at the last x, radii
-  // Forces per internal particle, padded to 4 doubles in 3D for aligned pairs of lanes.
+  // Forces per internal particle, padded to 4 doubles in 3D for aligned pairs of lanes;
+  // zero between evaluations.
   static constexpr int force_stride = D == 3 ? 4 : 2;
   std::vector<double> internal_force_;
-  std::vector<int> touching_;               // scratch: the touching pairs,
-  std::vector<double> contact_distance_;    //   their distances
-  std::vector<double> contact_inverse_;     //   and reciprocal distances
   std::vector<ListParticle<D>> imaged_;     // scratch: particle i of each run, imaged
   VerletList<D> list_;
   bool list_needs_build_ = true;

@@ -86,11 +86,12 @@ class VerletList {
   long selections() const { return selections_; }
 
  private:
-  // One per pair found while building: partner, slot of the partner, stencil cell.
+  // One per pair found while building: the two slots, and how the stencil wrapped across the
+  // box to reach the second (sum over axes of (wrap + 1) 3^d).
   struct Found {
-    int j;
     int slot;
-    int cell;
+    int other;
+    int wraps;
   };
   // A partner of the particle being listed.
   struct Entry {
@@ -112,7 +113,16 @@ class VerletList {
   std::vector<ListParticle<D>> shift_records_;
   std::vector<ListParticle<D>> reference_;
   std::vector<ListParticle<D>> scratch_;
+  // A particle of the stencil while building: folded and moved position, radius + skin.
+  struct Neighbour {
+    ListParticle<D> particle;
+    int slot;
+    int wraps;
+  };
   std::vector<Found> found_;
+  std::vector<Neighbour> block_;
+  std::vector<int> row_start_;
+  std::vector<Entry> sorted_entries_;
   CellList<D> cells_;
   double side_ = 0.0;
   double skin_ = 0.0;
