@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # Wall time and force evaluations of one frictionless decompression per minimiser, on the
 # same seed. Usage: benchmarks/decompression.sh [DIM] [N] [SEED]  (defaults 3 1024 1)
-# Prints a markdown table; run folders go to runs/bench-decompression/.
+# Prints a markdown table; run folders go to runs/bench-decompression/. LOOSEPACK=path picks
+# the binary (default build/loosepack).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dim=${1:-3}
 n=${2:-1024}
 seed=${3:-1}
 out=runs/bench-decompression
+bin=${LOOSEPACK:-./build/loosepack}
 mkdir -p "$out"
 echo "| minimiser | phi_c | z_c | steps | force evaluations | wall s | exit |"
 echo "|---|---|---|---|---|---|---|"
@@ -15,7 +17,7 @@ for m in fire cg lbfgs; do
   dir="$out/${dim}d-n${n}-seed${seed}-$m"
   rm -rf "$dir"
   code=0
-  ./build/loosepack decompress --dim "$dim" --n "$n" --seed "$seed" --minimiser "$m" --out "$dir" --quiet \
+  "$bin" decompress --dim "$dim" --n "$n" --seed "$seed" --minimiser "$m" --out "$dir" --quiet \
     >/dev/null 2>"$dir.err" || code=$?
   if [ -f "$dir/summary.json" ]; then
     python3 - "$dir/summary.json" "$m" "$code" <<'PY'

@@ -65,6 +65,9 @@ nlohmann::json summary_json(const DecompressionConfig& c, const DecompressionRes
         {"z_slope", r.fit.z_slope},
         {"model", "p = a (phi - phi_c); z = z_c + b p^(1/2)"}}},
       {"steps", r.steps},
+      {"trials", r.trials},
+      {"unjammed_trials", r.unjammed_trials},
+      {"unconverged_trials", r.unconverged_trials},
       {"force_evaluations", r.force_evals},
       {"wall_seconds", r.wall_seconds},
       {"converged", r.converged},
@@ -156,8 +159,10 @@ int run(const DecompressArgs& args, const DecompressionConfig& config, const fs:
              result.fit.phi_c_err, result.fit.z_c, result.fit.z_c_err);
   fmt::print("results in {}\n", dir.string());
   if (!result.converged) {
-    fmt::print(stderr, "loosepack: run failed: the decompression did not reach the resolution {} "
-               "with a valid fit (see {})\n", config.resolution, (dir / "summary.json").string());
+    fmt::print(stderr,
+               "loosepack: run failed: the unjamming was not bracketed to the resolution {} by an "
+               "unjammed trial with a valid fit ({} trials did not converge; see {})\n",
+               config.resolution, result.unconverged_trials, (dir / "summary.json").string());
     return 1;
   }
   return 0;

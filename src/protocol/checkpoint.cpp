@@ -42,6 +42,7 @@ nlohmann::json checkpoint_json(const DecompressionConfig& config, const Decompre
             {"trials", progress.trials},
             {"unjammed_trials", progress.unjammed_trials},
             {"unconverged_trials", progress.unconverged_trials},
+            {"bracketed", progress.bracketed},
             {"force_evals", progress.force_evals},
             {"wall_seconds", progress.wall_seconds},
             {"finished", progress.finished}}},
@@ -63,6 +64,7 @@ DecompressionProgress<D> progress_from_checkpoint(const nlohmann::json& checkpoi
     p.at("trials").get_to(progress.trials);
     p.at("unjammed_trials").get_to(progress.unjammed_trials);
     p.at("unconverged_trials").get_to(progress.unconverged_trials);
+    p.at("bracketed").get_to(progress.bracketed);
     p.at("force_evals").get_to(progress.force_evals);
     p.at("wall_seconds").get_to(progress.wall_seconds);
     p.at("finished").get_to(progress.finished);

@@ -152,6 +152,7 @@ void continue_decompression(const DecompressionConfig& config, DecompressionProg
       (r.unjammed ? progress.unjammed_trials : progress.unconverged_trials) += 1;
       progress.step_size *= 0.5;
       progress.step_ceiling = progress.step_size;
+      progress.bracketed = r.unjammed && progress.step_size < config.resolution;
       report(r.unjammed ? TrialOutcome::Unjammed : TrialOutcome::Unconverged, phi_trial, r.summary);
       continue;
     }
@@ -174,7 +175,10 @@ DecompressionResult decompression_result(const DecompressionConfig& config,
   result.steps = static_cast<long>(progress.trace.size()) - 1;
   result.force_evals = progress.force_evals;
   result.wall_seconds = progress.wall_seconds;
-  result.converged = progress.finished && progress.step_size < config.resolution && result.fit.ok;
+  result.trials = progress.trials;
+  result.unjammed_trials = progress.unjammed_trials;
+  result.unconverged_trials = progress.unconverged_trials;
+  result.converged = progress.finished && progress.bracketed && result.fit.ok;
   return result;
 }
 

@@ -61,6 +61,9 @@ struct DecompressionProgress {
   long trials = 0;            // minimisations after the preparation
   int unjammed_trials = 0;
   int unconverged_trials = 0;
+  // The step fell below the resolution on a trial that unjammed: phi_c is bracketed.
+  // (A run whose last trials did not converge ends at the resolution unbracketed.)
+  bool bracketed = false;
   long force_evals = 0;       // over every minimisation, rejected ones included
   double wall_seconds = 0.0;  // over every session of the run
   bool finished = false;
@@ -70,9 +73,14 @@ struct DecompressionResult {
   JammingPointFit fit;
   PackingMeasures last_jammed;
   long steps = 0;
+  long trials = 0;
+  int unjammed_trials = 0;
+  int unconverged_trials = 0;
   long force_evals = 0;
   double wall_seconds = 0.0;
-  bool converged = false;  // every accepted state converged and the fit is defined
+  // The unjamming was bracketed to the resolution by an unjammed trial and the fit is
+  // defined (every accepted state converged by construction).
+  bool converged = false;
 };
 
 // What became of one trial step.
