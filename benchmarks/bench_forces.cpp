@@ -1,35 +1,86 @@
 // Cost of one force evaluation per particle, against N, on random scenes at the packing
-// fractions of the shared benchmark scenes (3D phi = 0.65, 2D bidisperse phi = 0.86).
+// fractions of the shared benchmark scenes (3D phi = 0.65, 2D bidisperse phi = 0.86), and
+// on the same scenes partly relaxed by FIRE, where contacts are as many as in the tail of a
+// minimisation. The evaluations alternate between two positions 1e-7 apart, as successive
+// steps of a minimiser do, so the input is read afresh each time. Also the list build and
+// the selection of the candidates.
+#include <algorithm>
+#include <random>
+#include <vector>
+
 #include <benchmark/benchmark.h>
 
 #include "loosepack/energy/system.hpp"
+#include "loosepack/minimise/fire.hpp"
 
 using namespace loosepack;
 
+namespace {
+
 template <int D>
-static void force_evaluation(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  const double phi = D == 3 ? 0.65 : 0.86;
-  const auto p = random_packing<D>(default_diameters<D>(n), phi, 1);
+Packing<D> scene(int n) {
+  return random_packing<D>(default_diameters<D>(n), D == 3 ? 0.65 : 0.86, 1);
+}
+
+// The scene after some FIRE steps: most overlaps relaxed, about 3 contacts per particle in
+// 3D, 2 in 2D.
+template <int D>
+Packing<D> relaxed_scene(int n) {
+  Packing<D> p = scene<D>(n);
   System<D> system(p);
-  const Eigen::VectorXd x = System<D>::coordinates_of(p);
-  Eigen::VectorXd f(x.size());
-  system.evaluate(x, f);  // builds the neighbour list outside the timed loop
+  Eigen::VectorXd x = System<D>::coordinates_of(p);
+  minimise::Options o;
+  o.max_force_evals = 3000;
+  minimise::fire(system, x, o);
+  system.store_positions(x, p);
+  return p;
+}
+
+Eigen::VectorXd nudged(const Eigen::VectorXd& x) {
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> step(0.0, 1e-7);
+  Eigen::VectorXd y = x;
+  for (Eigen::Index k = 0; k < y.size(); ++k) y[k] += step(rng);
+  return y;
+}
+
+template <int D>
+void time_evaluations(benchmark::State& state, const Packing<D>& p) {
+  const int n = p.size();
+  System<D> system(p);
+  const Eigen::VectorXd x0 = System<D>::coordinates_of(p), x1 = nudged(x0);
+  Eigen::VectorXd f(x0.size());
+  system.evaluate(x0, f);  // builds the neighbour list outside the timed loop
+  bool odd = false;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(system.evaluate(x, f));
+    benchmark::DoNotOptimize(system.evaluate(odd ? x1 : x0, f));
     benchmark::ClobberMemory();
+    odd = !odd;
   }
+  const auto& list = system.neighbour_list();
   state.counters["ns_per_particle"] = benchmark::Counter(
       static_cast<double>(n) * static_cast<double>(state.iterations()),
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert, benchmark::Counter::OneK::kIs1000);
   state.counters["contacts_per_particle"] = static_cast<double>(system.totals().contacts) / n;
-  state.counters["pairs_per_particle"] = static_cast<double>(system.neighbour_list().pairs().size()) / n;
+  state.counters["candidates_per_particle"] = static_cast<double>(list.candidates().size()) / n;
+  state.counters["pairs_per_particle"] = static_cast<double>(list.pairs().size()) / n;
+  state.counters["list_builds"] = static_cast<double>(list.builds());
 }
 
 template <int D>
-static void neighbour_list_build(benchmark::State& state) {
+void force_evaluation(benchmark::State& state) {
+  time_evaluations<D>(state, scene<D>(static_cast<int>(state.range(0))));
+}
+
+template <int D>
+void force_evaluation_relaxed(benchmark::State& state) {
+  time_evaluations<D>(state, relaxed_scene<D>(static_cast<int>(state.range(0))));
+}
+
+template <int D>
+void neighbour_list_build(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const auto p = random_packing<D>(default_diameters<D>(n), D == 3 ? 0.65 : 0.86, 1);
+  const auto p = scene<D>(n);
   const Eigen::VectorXd x = System<D>::coordinates_of(p);
   std::vector<double> radii;
   for (double d : p.diameters) radii.push_back(0.5 * d);
@@ -43,9 +94,47 @@ static void neighbour_list_build(benchmark::State& state) {
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert, benchmark::Counter::OneK::kIs1000);
 }
 
-BENCHMARK_TEMPLATE(force_evaluation, 3)->RangeMultiplier(4)->Range(256, 65536);
-BENCHMARK_TEMPLATE(force_evaluation, 2)->RangeMultiplier(4)->Range(256, 65536);
-BENCHMARK_TEMPLATE(neighbour_list_build, 3)->Arg(1024)->Arg(16384);
-BENCHMARK_TEMPLATE(neighbour_list_build, 2)->Arg(1024)->Arg(16384);
+template <int D>
+void candidate_selection(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const auto p = scene<D>(n);
+  std::vector<ListParticle<D>> particles(static_cast<std::size_t>(n));
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    for (int k = 0; k < D; ++k) particles[i].x[k] = p.positions[i][k];
+    particles[i].radius = 0.5 * p.diameters[i];
+  }
+  VerletList<D> list;
+  list.build(p.box, particles.data(), n, System<D>::default_skin);
+  for (auto _ : state) {
+    list.select(particles.data(), System<D>::default_inner_skin);
+    benchmark::DoNotOptimize(list.candidates().data());
+  }
+  state.counters["ns_per_particle"] = benchmark::Counter(
+      static_cast<double>(n) * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert, benchmark::Counter::OneK::kIs1000);
+}
+
+// With --benchmark_repetitions, the fastest repetition too: on a shared machine the others
+// carry the noise of whatever else runs.
+double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+
+}  // namespace
+
+BENCHMARK_TEMPLATE(force_evaluation, 3)->RangeMultiplier(4)->Range(256, 65536)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(force_evaluation, 2)->RangeMultiplier(4)->Range(256, 65536)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(force_evaluation_relaxed, 3)->Arg(1024)->Arg(16384)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(force_evaluation_relaxed, 2)->Arg(1024)->Arg(16384)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(neighbour_list_build, 3)->Arg(1024)->Arg(16384)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(neighbour_list_build, 2)->Arg(1024)->Arg(16384)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(candidate_selection, 3)->Arg(1024)->Arg(16384)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(candidate_selection, 2)->Arg(1024)->Arg(16384)
+    ->ComputeStatistics("min", fastest);
 
 BENCHMARK_MAIN();

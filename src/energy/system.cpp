@@ -13,6 +13,10 @@
 
 namespace loosepack {
 
+namespace {
+constexpr int prefetch_distance = 16;  // particles ahead, in the gather and the scatter
+}  // namespace
+
 template <int D, class T>
 System<D, T>::System(const Packing<D>& packing, double skin, double inner_skin)
     : box_(packing.box), normal_{packing.kn}, particles_(packing.size()) {
@@ -50,7 +54,8 @@ template <int D, class T>
 void System<D, T>::gather_internal_x() {
   internal_x_.resize(size());
   for (int p = 0; p < particles_; ++p)
-    for (int k = 0; k < D; ++k) internal_x_[D * p + k] = internal_[static_cast<std::size_t>(p)].x[k];
+    for (int k = 0; k < D; ++k)
+      internal_x_[D * p + k] = internal_[static_cast<std::size_t>(p)].x[k];
 }
 
 template <int D, class T>
@@ -72,20 +77,26 @@ void System<D, T>::refresh(const Eigen::VectorXd& x) {
     for (int p = 0; p < particles_; ++p)
       for (int k = 0; k < D; ++k) out[p].x[k] = in[D * order[p] + k];
   } else {
-    // The gather and the displacement check in one pass.
-    const ListParticle<D>* ref = list_.candidate_reference().data();
+    // The gather and the displacement check in one pass. The check compares with the last
+    // evaluation, whose positions are in the lines being written, rather than with the
+    // positions at the selection, which would be one more array to stream: the sum of the
+    // largest moves of each evaluation bounds every particle's move since the selection.
     double worst = 0.0;
     for (int p = 0; p < particles_; ++p) {
+      // The input is in any order: fetch ahead, for systems larger than the caches.
+      if (p + prefetch_distance < particles_)
+        __builtin_prefetch(in + D * order[p + prefetch_distance]);
       const double* xi = in + D * order[p];
       double d2 = 0.0;
       for (int k = 0; k < D; ++k) {
-        const double d = xi[k] - ref[p].x[k];
+        const double d = xi[k] - out[p].x[k];
         d2 += d * d;
         out[p].x[k] = xi[k];
       }
       worst = std::max(worst, d2);
     }
-    select = worst > 0.25 * inner_skin_ * inner_skin_;
+    travel_ += std::sqrt(worst);
+    select = travel_ > 0.5 * inner_skin_;
   }
   if (select && !build) {
     // New candidates come from the list while it holds every pair within the inner skin.
@@ -102,25 +113,21 @@ void System<D, T>::refresh(const Eigen::VectorXd& x) {
   if (build) {
     list_.build(box_, out, particles_, skin_);
     list_needs_build_ = false;
-    imaged_.resize(list_.runs().size());
   }
-  if (select) list_.select(out, inner_skin_);
+  if (select) {
+    list_.select(out, inner_skin_);
+    travel_ = 0.0;
+  }
 }
 
 namespace {
 
-// The pair loops hold particle i seen through the periodic image of a run as an imaged
-// record (x_i + shift, -R_i): one subtraction of particle j's (x_j, R_j) then gives
+// A pair as the force loop sees it. Particle i is taken through the pair's periodic image as
+// (x_i + shift, -R_i), so that one subtraction of particle j's (x_j, R_j) gives
 // (r, -(R_i + R_j)), and squaring gives both |r|^2 and the squared reach. The SSE2 and the
 // plain forms do the same operations in the same order, r = (x_i + shift) - x_j and
 // |r|^2 = (r_x^2 + r_y^2) + r_z^2, so they agree bit for bit, and every evaluation at the
 // same x gives the same bits whatever list build it uses.
-template <int D>
-inline void make_imaged(const ListParticle<D>& a, const ListParticle<D>& shift, ListParticle<D>& out) {
-  for (int k = 0; k < D; ++k) out.x[k] = a.x[k] + shift.x[k];
-  out.radius = -a.radius;
-}
-
 template <int D>
 struct PairGeometry {
 #ifdef __SSE2__
@@ -130,10 +137,15 @@ struct PairGeometry {
 #endif
   double r2, reach2;
 
-  PairGeometry(const ListParticle<D>& a, const ListParticle<D>& b) {
+  PairGeometry(const ListParticle<D>& a, const ListParticle<D>& shift, const ListParticle<D>& b) {
 #ifdef __SSE2__
-    d0 = _mm_sub_pd(_mm_load_pd(a.x), _mm_load_pd(b.x));
-    d1 = _mm_sub_pd(_mm_load_pd(a.x + 2), _mm_load_pd(b.x + 2));
+    // The sign bit of the radius lane (the high lane in 3D, the low one in 2D).
+    const __m128d radius_sign = D == 3 ? _mm_set_pd(-0.0, 0.0) : _mm_set_pd(0.0, -0.0);
+    const __m128d a0 = _mm_add_pd(_mm_load_pd(a.x), _mm_load_pd(shift.x));
+    const __m128d a1 =
+        _mm_add_pd(_mm_xor_pd(_mm_load_pd(a.x + 2), radius_sign), _mm_load_pd(shift.x + 2));
+    d0 = _mm_sub_pd(a0, _mm_load_pd(b.x));
+    d1 = _mm_sub_pd(a1, _mm_load_pd(b.x + 2));
     const __m128d q0 = _mm_mul_pd(d0, d0);
     const __m128d q1 = _mm_mul_pd(d1, d1);
     const __m128d xy = _mm_add_sd(q0, _mm_unpackhi_pd(q0, q0));
@@ -145,8 +157,8 @@ struct PairGeometry {
       reach2 = _mm_cvtsd_f64(q1);
     }
 #else
-    for (int k = 0; k < D; ++k) r[k] = a.x[k] - b.x[k];
-    minus_reach = a.radius - b.radius;
+    for (int k = 0; k < D; ++k) r[k] = (a.x[k] + shift.x[k]) - b.x[k];
+    minus_reach = (-a.radius + shift.radius) - b.radius;
     r2 = r[0] * r[0] + r[1] * r[1];
     if constexpr (D == 3) r2 += r[2] * r[2];
     reach2 = minus_reach * minus_reach;
@@ -189,8 +201,8 @@ inline void add_pair_force(double* fi, double* fj, const Vec<D>& n, double fn) {
 #ifdef __SSE2__
   const __m128d s = _mm_set1_pd(fn);
   const __m128d f0 = _mm_mul_pd(_mm_loadu_pd(n.data()), s);
-  _mm_store_pd(fi, _mm_add_pd(_mm_load_pd(fi), f0));
-  _mm_store_pd(fj, _mm_sub_pd(_mm_load_pd(fj), f0));
+  _mm_storeu_pd(fi, _mm_add_pd(_mm_loadu_pd(fi), f0));
+  _mm_storeu_pd(fj, _mm_sub_pd(_mm_loadu_pd(fj), f0));
   if constexpr (D == 3) {
     const __m128d f1 = _mm_mul_sd(_mm_load_sd(n.data() + 2), s);
     _mm_store_sd(fi + 2, _mm_add_sd(_mm_load_sd(fi + 2), f1));
@@ -208,7 +220,7 @@ inline void add_pair_force(double* fi, double* fj, const Vec<D>& n, double fn) {
 }  // namespace
 
 // The one pair loop: calls visit(index, pair, n, distance, overlap) for every overlapping
-// pair, in list order; index is the pair's position in neighbour_list().neighbours(), pair
+// pair, in list order; index is the pair's position in neighbour_list().ordered_pairs(), pair
 // holds internal indices. It screens the candidates only, most of which touch (the inner
 // skin is small), so the branch on touching is mostly taken and cheap even for lists too
 // long for the predictor to learn; over the whole list it would be close to a coin flip.
@@ -218,24 +230,18 @@ void System<D, T>::for_each_contact(const Eigen::VectorXd& x, Visit&& visit) {
   refresh(x);
   const ListParticle<D>* particle = internal_.data();
   const ListParticle<D>* shifts = list_.shift_records().data();
-  const NeighbourRun* runs = list_.runs().data();
-  const CandidatePair* candidate = list_.candidates().data();
+  const CompactPair* candidate = list_.candidates().data();
   const int* pair_of = list_.candidate_pairs().data();
-  const int run_count = static_cast<int>(list_.runs().size());
   const int candidate_count = static_cast<int>(list_.candidates().size());
-  ListParticle<D>* imaged = imaged_.data();
-  for (int r = 0; r < run_count; ++r) make_imaged(particle[runs[r].i], shifts[runs[r].image], imaged[r]);
-
   for (int m = 0; m < candidate_count; ++m) {
-    const CandidatePair& pair = candidate[m];
-    const PairGeometry<D> g(imaged[pair.run], particle[pair.j]);
+    const CompactPair& pair = candidate[m];
+    const PairGeometry<D> g(particle[pair.i], shifts[pair.image], particle[pair.j]);
     if (!g.touching()) continue;
     const double dist = g.distance();
-    const NeighbourRun& run = runs[pair.run];
     Vec<D> n = Vec<D>::UnitX();
     // Coincident centres have no normal; any fixed direction keeps the force finite.
     if (dist > 0.0) g.normal(1.0 / dist, n.data());
-    visit(pair_of[m], CompactPair{run.i, pair.j, run.image}, n, dist, g.reach() - dist);
+    visit(pair_of[m], pair, n, dist, g.reach() - dist);
   }
 }
 
@@ -246,7 +252,8 @@ double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) 
   int contacts = 0;
   double* f = internal_force_.data();
   const HarmonicNormal normal = normal_;  // a local copy: the force stores cannot alias it
-  for_each_contact(x, [&](int, const CompactPair& pair, const Vec<D>& n, double dist, double overlap) {
+  for_each_contact(x, [&](int, const CompactPair& pair, const Vec<D>& n, double dist,
+                          double overlap) {
     const double fn = normal.force(overlap);
     add_pair_force<D>(f + force_stride * static_cast<std::ptrdiff_t>(pair.i),
                       f + force_stride * static_cast<std::ptrdiff_t>(pair.j), n, fn);
@@ -258,11 +265,14 @@ double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) 
   // Back to the input order; the internal forces are left zero for the next evaluation.
   double* out = force.data();
   const int* order = order_.data();
-  for (int p = 0; p < particles_; ++p)
+  for (int p = 0; p < particles_; ++p) {
+    if (p + prefetch_distance < particles_)
+      __builtin_prefetch(out + D * order[p + prefetch_distance], 1);
     for (int k = 0; k < D; ++k) {
       out[D * order[p] + k] = f[force_stride * p + k];
       f[force_stride * p + k] = 0.0;
     }
+  }
   if (anchored_) {
     gather_internal_x();
     energy_change_ = anchor_.change(list_.pairs(), internal_radii_, internal_x_);
@@ -288,7 +298,8 @@ double System<D, T>::max_block_norm(const Eigen::VectorXd& v) const {
 template <int D, class T>
 std::vector<Contact<D>> System<D, T>::contacts(const Eigen::VectorXd& x) {
   std::vector<Contact<D>> out;
-  for_each_contact(x, [&](int, const CompactPair& pair, const Vec<D>& n, double dist, double overlap) {
+  for_each_contact(x, [&](int, const CompactPair& pair, const Vec<D>& n, double dist,
+                          double overlap) {
     const int i = input_index(pair.i), j = input_index(pair.j);
     // Reported with i < j in input numbering; n still points from j to i.
     if (i < j)
@@ -296,8 +307,9 @@ std::vector<Contact<D>> System<D, T>::contacts(const Eigen::VectorXd& x) {
     else
       out.push_back({j, i, Vec<D>(-n), dist, overlap, normal_.force(overlap)});
   });
-  std::sort(out.begin(), out.end(),
-            [](const Contact<D>& a, const Contact<D>& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
+  std::sort(out.begin(), out.end(), [](const Contact<D>& a, const Contact<D>& b) {
+    return a.i != b.i ? a.i < b.i : a.j < b.j;
+  });
   return out;
 }
 

@@ -119,12 +119,12 @@ std::vector<int> spatial_order(const Box<D>& box, const ListParticle<D>* particl
 template <int D>
 int VerletList<D>::image_of(const double* k) {
   bool small = true;
-  int code = 0;
-  for (int d = D - 1; d >= 0; --d) {
-    small = small && std::abs(k[d]) <= 1.0;
-    code = 3 * code + static_cast<int>(k[d]) + 1;
+  for (int d = 0; d < D; ++d) small = small && std::abs(k[d]) <= 1.0;
+  if (small) {
+    int code = 0;
+    for (int d = D - 1; d >= 0; --d) code = 3 * code + static_cast<int>(k[d]) + 1;
+    return code;
   }
-  if (small) return code;
   Vec<D> shift;
   for (int d = 0; d < D; ++d) shift[d] = k[d] * side_;
   for (std::size_t s = ipow3(D); s < shifts_.size(); ++s)
@@ -133,31 +133,54 @@ int VerletList<D>::image_of(const double* k) {
   return static_cast<int>(shifts_.size()) - 1;
 }
 
+// Images ordered by their shift, last axis first: the order of the codes for the small
+// shifts, and for the others an order that does not depend on when they were met, so that
+// the order of a particle's pairs depends on the pairs only.
 template <int D>
-void VerletList<D>::finish_row(int i) {
-  for (const Entry& e : row_) pairs_.push_back({i, e.j, shifts_[static_cast<std::size_t>(e.image)]});
-  // Stable insertion sort by image keeps j ascending within each image; most rows have one.
-  for (std::size_t c = 1; c < row_.size(); ++c) {
-    const Entry v = row_[c];
-    std::size_t e = c;
-    for (; e > 0 && row_[e - 1].image > v.image; --e) row_[e] = row_[e - 1];
-    row_[e] = v;
-  }
-  int image = -1;
-  for (const Entry& e : row_) {
-    if (e.image != image) {
-      image = e.image;
-      runs_.push_back({i, image, 0});
+bool VerletList<D>::image_after(int a, int b) const {
+  if (a == b) return false;
+  if (a < ipow3(D) && b < ipow3(D)) return a > b;
+  const Vec<D>& sa = shifts_[static_cast<std::size_t>(a)];
+  const Vec<D>& sb = shifts_[static_cast<std::size_t>(b)];
+  for (int d = D - 1; d >= 0; --d)
+    if (sa[d] != sb[d]) return sa[d] > sb[d];
+  return false;
+}
+
+template <int D>
+void VerletList<D>::emit_rows(int n) {
+  const auto total = static_cast<std::size_t>(row_start_[static_cast<std::size_t>(n)]);
+  pairs_.resize(total);
+  ordered_.resize(total);
+  for (int i = 0; i < n; ++i) {
+    const int start = row_start_[static_cast<std::size_t>(i)];
+    const int size = row_start_[static_cast<std::size_t>(i) + 1] - start;
+    Entry* row = sorted_entries_.data() + start;
+    // Rows are short: insertion sorts, by j for pairs(), then (stable) by image for the runs.
+    for (int c = 1; c < size; ++c) {
+      const Entry v = row[c];
+      int e = c;
+      for (; e > 0 && row[e - 1].j > v.j; --e) row[e] = row[e - 1];
+      row[e] = v;
     }
-    neighbours_.push_back(e.j);
-    owners_.push_back(static_cast<int>(runs_.size()) - 1);
-    runs_.back().end = static_cast<int>(neighbours_.size());
+    for (int c = 0; c < size; ++c)
+      pairs_[static_cast<std::size_t>(start + c)] = {
+          i, row[c].j, shifts_[static_cast<std::size_t>(row[c].image)]};
+    for (int c = 1; c < size; ++c) {
+      const Entry v = row[c];
+      int e = c;
+      for (; e > 0 && image_after(row[e - 1].image, v.image); --e) row[e] = row[e - 1];
+      row[e] = v;
+    }
+    for (int c = 0; c < size; ++c)
+      ordered_[static_cast<std::size_t>(start + c)] = {i, row[c].j, row[c].image};
   }
-  row_.clear();
 }
 
 template <int D>
 void VerletList<D>::build_all_pairs(const Box<D>& box, const ListParticle<D>* particles, int n) {
+  sorted_entries_.clear();
+  row_start_.assign(static_cast<std::size_t>(n) + 1, 0);
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
       double k[D], r2 = 0.0;
@@ -168,10 +191,11 @@ void VerletList<D>::build_all_pairs(const Box<D>& box, const ListParticle<D>* pa
         r2 += image * image;
       }
       const double reach = particles[i].radius + particles[j].radius + skin_;
-      if (r2 < reach * reach) row_.push_back({j, image_of(k)});
+      if (r2 < reach * reach) sorted_entries_.push_back({j, image_of(k)});
     }
-    finish_row(i);
+    row_start_[static_cast<std::size_t>(i) + 1] = static_cast<int>(sorted_entries_.size());
   }
+  emit_rows(n);
 }
 
 // Each cell against itself and the half of its neighbours that come after it, so that every
@@ -240,8 +264,10 @@ void VerletList<D>::build_from_cells(const Box<D>& box, int n) {
 
   // Orient each pair i < j, with k the box sides to add to x_i - x_j, and sort by (i, j).
   row_start_.assign(static_cast<std::size_t>(n) + 1, 0);
-  for (std::size_t f = 0; f < count; ++f)
-    ++row_start_[static_cast<std::size_t>(std::min(index[found_[f].slot], index[found_[f].other])) + 1];
+  for (std::size_t f = 0; f < count; ++f) {
+    const int i = std::min(index[found_[f].slot], index[found_[f].other]);
+    ++row_start_[static_cast<std::size_t>(i) + 1];
+  }
   for (int i = 0; i < n; ++i) row_start_[i + 1] += row_start_[i];
   sorted_entries_.resize(count);
   for (std::size_t f = 0; f < count; ++f) {
@@ -251,25 +277,17 @@ void VerletList<D>::build_from_cells(const Box<D>& box, int n) {
     // x_s - x_t + (image_t - image_s - wrap) L is the separation through the stencil.
     double k[D];
     for (int d = 0; d < D; ++d) k[d] = image_t[d] - image_s[d] - (digit[found.wraps][d] - 1);
-    int i = index[found.slot], j = index[found.other];
-    if (i > j) {
-      std::swap(i, j);
-      for (int d = 0; d < D; ++d) k[d] = -k[d];
-    }
-    sorted_entries_[static_cast<std::size_t>(row_start_[static_cast<std::size_t>(i)]++)] = {j, image_of(k)};
+    // Branch-free, as the order of i and j is a coin flip.
+    const int a = index[found.slot], b = index[found.other];
+    const int i = std::min(a, b), j = std::max(a, b);
+    const double sign = a < b ? 1.0 : -1.0;
+    for (int d = 0; d < D; ++d) k[d] *= sign;
+    const int place = row_start_[static_cast<std::size_t>(i)]++;
+    sorted_entries_[static_cast<std::size_t>(place)] = {j, image_of(k)};
   }
   for (int i = n; i > 0; --i) row_start_[i] = row_start_[i - 1];
   row_start_[0] = 0;
-  for (int i = 0; i < n; ++i) {
-    row_.assign(sorted_entries_.begin() + row_start_[i], sorted_entries_.begin() + row_start_[i + 1]);
-    for (std::size_t c = 1; c < row_.size(); ++c) {
-      const Entry v = row_[c];
-      std::size_t e = c;
-      for (; e > 0 && row_[e - 1].j > v.j; --e) row_[e] = row_[e - 1];
-      row_[e] = v;
-    }
-    finish_row(i);
-  }
+  emit_rows(n);
 }
 
 template <int D>
@@ -277,10 +295,7 @@ void VerletList<D>::build(const Box<D>& box, const ListParticle<D>* particles, i
   skin_ = skin;
   side_ = box.side;
   pairs_.clear();
-  runs_.clear();
-  neighbours_.clear();
-  owners_.clear();
-  row_.clear();
+  ordered_.clear();
   shifts_.resize(ipow3(D));
   for (int code = 0; code < ipow3(D); ++code)
     for (int d = 0, rest = code; d < D; ++d, rest /= 3)
@@ -315,27 +330,23 @@ void VerletList<D>::build(const Box<D>& box, const double* x, const std::vector<
 template <int D>
 void VerletList<D>::select(const ListParticle<D>* particles, double inner_skin) {
   inner_skin_ = inner_skin;
-  candidates_.resize(neighbours_.size());
-  candidate_pairs_.resize(neighbours_.size());
+  candidates_.resize(ordered_.size());
+  candidate_pairs_.resize(ordered_.size());
   std::size_t count = 0;
-  for (std::size_t r = 0, k = 0; r < runs_.size(); ++r) {
-    const ListParticle<D>& a = particles[runs_[r].i];
-    const Vec<D>& shift = shifts_[static_cast<std::size_t>(runs_[r].image)];
-    double xi[D];
-    for (int d = 0; d < D; ++d) xi[d] = a.x[d] + shift[d];
-    for (const auto end = static_cast<std::size_t>(runs_[r].end); k < end; ++k) {
-      const ListParticle<D>& b = particles[neighbours_[k]];
-      double r2 = 0.0;
-      for (int d = 0; d < D; ++d) r2 += (xi[d] - b.x[d]) * (xi[d] - b.x[d]);
-      const double reach = a.radius + b.radius + inner_skin;
-      candidates_[count] = {static_cast<int>(r), neighbours_[k]};
-      candidate_pairs_[count] = static_cast<int>(k);
-      count += static_cast<std::size_t>(r2 < reach * reach);
-    }
+  for (std::size_t k = 0; k < ordered_.size(); ++k) {
+    const CompactPair& pair = ordered_[k];
+    const ListParticle<D>& a = particles[pair.i];
+    const ListParticle<D>& b = particles[pair.j];
+    const Vec<D>& shift = shifts_[static_cast<std::size_t>(pair.image)];
+    double r2 = 0.0;
+    for (int d = 0; d < D; ++d) r2 += (a.x[d] + shift[d] - b.x[d]) * (a.x[d] + shift[d] - b.x[d]);
+    const double reach = a.radius + b.radius + inner_skin;
+    candidates_[count] = pair;
+    candidate_pairs_[count] = static_cast<int>(k);
+    count += static_cast<std::size_t>(r2 < reach * reach);
   }
   candidates_.resize(count);
   candidate_pairs_.resize(count);
-  candidate_reference_.assign(particles, particles + reference_.size());
   ++selections_;
 }
 

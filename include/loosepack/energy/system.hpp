@@ -36,9 +36,13 @@ struct Contact {
 template <int D, class Tangential = NoTangential>
 class System {
  public:
-  static constexpr double default_skin = 0.3;  // in units of the smallest diameter
-  // The force loop screens only the pairs within inner_skin, reselected from the list
-  // (skin) whenever a particle has moved inner_skin / 2.
+  // Skins are lengths (the shared scenes have unit smallest diameter). The list holds the
+  // pairs within skin and is rebuilt from cells once a particle has moved
+  // (skin - inner_skin) / 2; the force loop screens only the pairs within inner_skin,
+  // reselected from the list (a cheap pass) once a particle has moved inner_skin / 2. With
+  // FIRE on the shared 1024-particle scenes the cost per evaluation is flat within a few per
+  // cent for skin 0.3 to 0.7 and inner_skin 0.02 to 0.1.
+  static constexpr double default_skin = 0.4;
   static constexpr double default_inner_skin = 0.05;
 
   // Takes box, diameters and constants from the packing (positions are passed per call).
@@ -77,7 +81,7 @@ class System {
   void invalidate_neighbour_list() { list_needs_build_ = true; }
 
  private:
-  // Copies x into the internal order and rebuilds the list when needed.
+  // Copies x into the internal order; reselects the candidates or rebuilds the list as needed.
   void refresh(const Eigen::VectorXd& x);
   void gather_internal_x();
   // Inlined into each caller so that the visitor's running sums stay in registers.
@@ -90,16 +94,16 @@ class System {
   int particles_ = 0;
   double skin_ = default_skin;
   double inner_skin_ = default_inner_skin;
+  double travel_ = 0.0;  // bound on any particle's move since the last selection
   // Internally particles are stored in a spatial order fixed at construction, so that the
   // pair loop reads neighbours close in memory; the list holds internal indices.
   // order_[p] is the input index of internal particle p.
   std::vector<int> order_;
   std::vector<ListParticle<D>> internal_;  // positions at the last x, radii
-  // Forces per internal particle, padded to 4 doubles in 3D for aligned pairs of lanes;
-  // zero between evaluations.
-  static constexpr int force_stride = D == 3 ? 4 : 2;
+  // Forces per internal particle, D doubles each (unpadded: at large N the loop is bound by
+  // memory traffic); zero between evaluations.
+  static constexpr int force_stride = D;
   std::vector<double> internal_force_;
-  std::vector<ListParticle<D>> imaged_;     // scratch: particle i of each run, imaged
   VerletList<D> list_;
   bool list_needs_build_ = true;
   ContactTotals totals_;

@@ -48,7 +48,9 @@ class CellList {
   // Per slot: the position folded into the box and its radius, and the number of box sides
   // folded away (x = folded + image * L).
   const ListParticle<D>& folded(int slot) const { return folded_[static_cast<std::size_t>(slot)]; }
-  const double* image(int slot) const { return image_.data() + static_cast<std::ptrdiff_t>(D) * slot; }
+  const double* image(int slot) const {
+    return image_.data() + static_cast<std::ptrdiff_t>(D) * slot;
+  }
   // The 3^D cells adjacent to c (c included), periodic.
   void neighbours_of(int c, int* out) const;
 

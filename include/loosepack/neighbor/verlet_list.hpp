@@ -1,7 +1,8 @@
 #pragma once
 // Half Verlet list with a skin: every pair (i < j) closer than R_i + R_j + skin at build
 // time, with the periodic image fixed at build time, so forces need no minimum-image
-// rounding. Valid while no particle has moved more than skin / 2 since the build.
+// rounding. Valid while no particle has moved more than skin / 2 since the build. A second
+// level, the candidates, holds the pairs within a smaller inner skin for the force loop.
 #include <vector>
 
 #include "loosepack/core/box.hpp"
@@ -21,20 +22,6 @@ struct CompactPair {
   int i;
   int j;
   int image;
-};
-
-// A run of the force loop's list: particle i against neighbours()[previous end .. end), all
-// through the same periodic image.
-struct NeighbourRun {
-  int i;
-  int image;
-  int end;
-};
-
-// A pair of the candidate list: the run of particle i (an index into runs()) and j.
-struct CandidatePair {
-  int run;
-  int j;
 };
 
 template <int D>
@@ -57,13 +44,10 @@ class VerletList {
   // Every pair sorted by (i, j). Each shift is a whole number of box sides, the same for a
   // pair whatever the build it came from.
   const std::vector<NeighbourPair<D>>& pairs() const { return pairs_; }
-  // The same pairs for the force loop, which streams them every evaluation: partners only
-  // (4 bytes a pair), grouped in runs of one i and one image, ordered by (i, image, j).
-  // A pair's position in neighbours() is its index for per-pair storage.
-  const std::vector<NeighbourRun>& runs() const { return runs_; }
-  const std::vector<int>& neighbours() const { return neighbours_; }
-  // The run of each pair: the index into runs().
-  const std::vector<int>& owners() const { return owners_; }
+  // The same pairs in the order of the force loop, (i, image, j), images ordered by their
+  // shift: an order that depends on the pairs only. A pair's position here is its index for
+  // per-pair storage.
+  const std::vector<CompactPair>& ordered_pairs() const { return ordered_; }
   const std::vector<Vec<D>>& shifts() const { return shifts_; }
   // shifts() laid out as particles (radius 0), for aligned loads in the force loop.
   const std::vector<ListParticle<D>>& shift_records() const { return shift_records_; }
@@ -71,17 +55,15 @@ class VerletList {
   double skin() const { return skin_; }
 
   // A second, tighter level for the force loop: the candidates, pairs closer than
-  // R_i + R_j + inner_skin at the positions given, a subsequence of neighbours() in the same
-  // order. They hold every contact while no particle is more than inner_skin / 2 from those
-  // positions, provided the list itself held every pair closer than R_i + R_j + inner_skin
-  // there: no particle more than (skin - inner_skin) / 2 from reference(). Selecting costs a
-  // pass over the list, far less than a build, and the candidates are fewer than the pairs.
+  // R_i + R_j + inner_skin at the positions given, a subsequence of ordered_pairs(). They
+  // hold every contact while no particle is more than inner_skin / 2 from those positions,
+  // provided the list itself held every pair closer than R_i + R_j + inner_skin there: no
+  // particle more than (skin - inner_skin) / 2 from reference(). Selecting costs a pass over
+  // the list, far less than a build, and the candidates are fewer than the pairs.
   void select(const ListParticle<D>* particles, double inner_skin);
-  const std::vector<CandidatePair>& candidates() const { return candidates_; }
-  // The position in neighbours() of each candidate.
+  const std::vector<CompactPair>& candidates() const { return candidates_; }
+  // The position in ordered_pairs() of each candidate.
   const std::vector<int>& candidate_pairs() const { return candidate_pairs_; }
-  // Positions at the last selection.
-  const std::vector<ListParticle<D>>& candidate_reference() const { return candidate_reference_; }
   double inner_skin() const { return inner_skin_; }
   long selections() const { return selections_; }
 
@@ -99,16 +81,15 @@ class VerletList {
     int image;
   };
   int image_of(const double* k);
-  // Appends the partners in row_ (sorted by j) of particle i to both forms of the list.
-  void finish_row(int i);
+  bool image_after(int a, int b) const;
+  // Fills both forms of the list from the rows of sorted_entries_, row i being
+  // [row_start_[i], row_start_[i + 1]), in any order within a row.
+  void emit_rows(int n);
   void build_all_pairs(const Box<D>& box, const ListParticle<D>* particles, int n);
   void build_from_cells(const Box<D>& box, int n);
 
   std::vector<NeighbourPair<D>> pairs_;
-  std::vector<NeighbourRun> runs_;
-  std::vector<int> neighbours_;
-  std::vector<int> owners_;
-  std::vector<Entry> row_;
+  std::vector<CompactPair> ordered_;
   std::vector<Vec<D>> shifts_;
   std::vector<ListParticle<D>> shift_records_;
   std::vector<ListParticle<D>> reference_;
@@ -127,9 +108,8 @@ class VerletList {
   double side_ = 0.0;
   double skin_ = 0.0;
   long builds_ = 0;
-  std::vector<CandidatePair> candidates_;
+  std::vector<CompactPair> candidates_;
   std::vector<int> candidate_pairs_;
-  std::vector<ListParticle<D>> candidate_reference_;
   double inner_skin_ = 0.0;
   long selections_ = 0;
 };
