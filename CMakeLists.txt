@@ -17,6 +17,7 @@ find_package(NLopt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(spectra REQUIRED)  # header-only shift-invert Lanczos for the rigidity analysis
 
 # SuiteSparse 5 ships no CMake package on Debian 12: find its libraries directly.
 find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
@@ -39,16 +40,24 @@ add_library(loosepack_core
   src/protocol/jamming_point.cpp
   src/protocol/checkpoint.cpp
   src/io/packing_output.cpp
+  src/rigidity/suitesparse.cpp
+  src/rigidity/network.cpp
+  src/rigidity/hessian.cpp
+  src/rigidity/compatibility.cpp
+  src/rigidity/spectrum.cpp
+  src/rigidity/analyse.cpp
 )
 target_include_directories(loosepack_core PUBLIC include PRIVATE ${SUITESPARSE_INCLUDE_DIR})
 target_link_libraries(loosepack_core PUBLIC Eigen3::Eigen NLopt::nlopt nlohmann_json::nlohmann_json fmt::fmt
   ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
+target_link_libraries(loosepack_core PRIVATE Spectra::Spectra)
 
 add_executable(loosepack
   src/cli/main.cpp
   src/cli/decompress.cpp
   src/cli/minimise.cpp
   src/cli/export.cpp
+  src/cli/analyse.cpp
   src/cli/run_folder.cpp
 )
 target_link_libraries(loosepack PRIVATE loosepack_core CLI11::CLI11)

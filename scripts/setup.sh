@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake libeigen3-dev libnlopt-cxx-dev libsuitesparse-dev catch2
-          libcli11-dev nlohmann-json3-dev libfmt-dev libbenchmark-dev)
+          libcli11-dev nlohmann-json3-dev libfmt-dev libbenchmark-dev libspectra-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -16,5 +16,6 @@ struct Command {
 Command add_decompress(CLI::App& app);
 Command add_minimise(CLI::App& app);
 Command add_export(CLI::App& app);
+Command add_analyse(CLI::App& app);
 
 }  // namespace loosepack::cli

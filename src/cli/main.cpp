@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
       loosepack::cli::add_decompress(app),
       loosepack::cli::add_minimise(app),
       loosepack::cli::add_export(app),
+      loosepack::cli::add_analyse(app),
   };
   try {
     app.parse(argc, argv);

@@ -1,0 +1,91 @@
+#pragma once
+// Rigidity and isostaticity of a state (DESIGN.md section 5): constraints against degrees
+// of freedom, checked against the rank of the rigidity matrix (SPQR) and the zero modes of
+// the Hessian (CHOLMOD, Sylvester's law of inertia), rattlers and global translations
+// removed.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "loosepack/core/packing.hpp"
+#include "loosepack/rigidity/network.hpp"
+
+namespace loosepack::rigidity {
+
+enum class Verdict {
+  Isostatic,    // rigid, constraints = degrees of freedom + 1 (the box)
+  Hyperstatic,  // rigid, more constraints than that
+  Hypostatic,   // floppy or unstable: floppy modes, Hessian modes at or below zero, or
+                // fewer constraints than the isostatic count
+};
+const char* to_string(Verdict v);
+
+struct RigidityOptions {
+  double rank_tolerance = -1.0;  // SPQR's; < 0 takes its default 20 (m + n) eps max |column|
+  double zero_eigenvalue = 1e-10;  // |lambda| below this times max(k_n, k_t) counts as zero
+  int max_skipped_modes = 64;      // lowest eigenvalue only if at most this many zero modes
+};
+
+struct RigidityTimings {
+  double network = 0.0;        // contacts from the positions, rattlers
+  double assembly = 0.0;       // rigidity matrix and Hessian from triplets
+  double rank = 0.0;           // SPQR
+  double factorisation = 0.0;  // CHOLMOD, for the mode counts
+  double eigenvalue = 0.0;     // shift-invert Lanczos
+  double total = 0.0;
+};
+
+struct RigidityReport {
+  int dim = 0;
+  int particles = 0;
+  double mu = 0.0;
+  bool frictional = false;
+  int rattlers = 0;
+  int backbone_particles = 0;  // N' = N - N_r
+  int contacts = 0;            // all, rattlers included
+  int backbone_contacts = 0;   // N_c' between non-rattlers
+  int sliding_contacts = 0;    // N_m: fully mobilised contacts between non-rattlers
+  std::int64_t dofs = 0;       // (D + R) N' - D: translations removed (R = 0 frictionless)
+  std::int64_t constraints = 0;  // N_c' frictionless; D per sticking + 1 per sliding contact
+  std::int64_t rank = 0;
+  double rank_tolerance = 0.0;
+  double rank_dropped_norm = 0.0;
+  std::int64_t floppy_modes = 0;   // dofs - rank
+  std::int64_t self_stresses = 0;  // constraints - rank
+  std::int64_t hessian_zero_modes = 0;
+  std::int64_t hessian_negative_modes = 0;
+  double zero_eigenvalue_tolerance = 0.0;
+  std::optional<double> lowest_eigenvalue;  // smallest Hessian eigenvalue above the tolerance
+  std::string lowest_eigenvalue_note;
+  double hessian_asymmetry = 0.0;  // max |H - H^T| / max |H| (frictional only)
+  double z = 0.0;                  // 2 N_c' / N'
+  // Isostatic counts. The exact one for this packing: constraints = dofs + 1, i.e.
+  // N_c = D (N' - 1) + 1 frictionless, and N_c = (dofs + 1 + (D - 1) N_m) / D frictional.
+  // z_iso is DESIGN.md's large-N count: D + 1 frictionless, D + 1 + 2 (D - 1) n_m / D.
+  double isostatic_contacts = 0.0;
+  double z_iso = 0.0;
+  double excess_contacts = 0.0;           // N_c' - isostatic_contacts
+  std::int64_t excess_constraints = 0;    // constraints - (dofs + 1)
+  double max_residual = 0.0;  // largest net force or torque / R over the mean normal force
+  Verdict verdict = Verdict::Hypostatic;
+  RigidityTimings seconds;
+};
+
+// Throws InputError for a state that cannot be analysed (no contacts, every particle a
+// rattler) and RunError if a factorisation breaks down.
+template <int D>
+RigidityReport analyse_rigidity(const Packing<D>& packing, const RigidityOptions& options = {});
+
+// The same on a given network (seconds.network is left 0).
+template <int D>
+RigidityReport analyse_network(const ContactNetwork<D>& network,
+                               const RigidityOptions& options = {});
+
+nlohmann::json to_json(const RigidityReport& r);
+
+// A short table for a terminal.
+std::string format_report(const RigidityReport& r);
+
+}  // namespace loosepack::rigidity

@@ -1,0 +1,60 @@
+// loosepack analyse: rigidity and isostaticity of a state (DESIGN.md section 5).
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "loosepack/io/atomic_file.hpp"
+#include "loosepack/io/state_json.hpp"
+#include "loosepack/rigidity/analyse.hpp"
+
+namespace loosepack::cli {
+namespace {
+
+struct AnalyseArgs {
+  std::string input;
+  std::string json;
+  rigidity::RigidityOptions options;
+  bool quiet = false;
+};
+
+template <int D>
+int run(const AnalyseArgs& a, const nlohmann::json& state) {
+  const Packing<D> p = state_from_json<D>(state, a.input);
+  const rigidity::RigidityReport report = rigidity::analyse_rigidity(p, a.options);
+  if (!a.json.empty()) {
+    nlohmann::json out = rigidity::to_json(report);
+    out["state"] = a.input;
+    write_file_atomically(a.json, out.dump(2) + "\n");
+  }
+  if (!a.quiet) fmt::print("{}", rigidity::format_report(report));
+  return 0;
+}
+
+}  // namespace
+
+Command add_analyse(CLI::App& app) {
+  auto args = std::make_shared<AnalyseArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "analyse", "Rigidity of a state: rattlers, constraints, rank, floppy and zero modes, verdict");
+  sub->add_option("state", args->input, "Input state (loosepack-state/1 JSON)")->required();
+  sub->add_option("--json", args->json, "Write the report as JSON here");
+  sub->add_option("--rank-tol", args->options.rank_tolerance,
+                  "SPQR rank tolerance (negative: SPQR's default)")->capture_default_str();
+  sub->add_option("--zero-tol", args->options.zero_eigenvalue,
+                  "Hessian eigenvalues below this times max(k_n, k_t) count as zero")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_flag("--quiet", args->quiet, "Print nothing on success");
+  auto run_it = [args]() -> int {
+    const auto state = read_json_file(args->input);
+    const int dim = read_state_dimension(state, args->input);
+    return dim == 2 ? run<2>(*args, state) : run<3>(*args, state);
+  };
+  return {sub, run_it};
+}
+
+}  // namespace loosepack::cli
