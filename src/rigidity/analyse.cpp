@@ -119,13 +119,18 @@ RigidityReport analyse_network(const ContactNetwork<D>& net, const RigidityOptio
 
   t = Clock::now();
   const double stiffness = net.frictional ? std::max(net.kn, net.kt) : net.kn;
-  const ModeCount modes = count_modes(ss, h, options.zero_eigenvalue * stiffness);
+  const ModeCount modes = count_modes(ss, h, dofs.translations(), options.zero_eigenvalue * stiffness);
   r.seconds.factorisation = since(t);
   r.hessian_zero_modes = modes.zero;
   r.hessian_negative_modes = modes.negative;
   r.zero_eigenvalue_tolerance = modes.tolerance;
   t = Clock::now();
-  const LowestEigenvalue lowest = lowest_eigenvalue(ss, h, modes, options.max_skipped_modes);
+  // The eigenvalues need the translations projected out rather than a particle pinned.
+  const DofMap<D> free_dofs = DofMap<D>::reduced(coordination.rattler, net.frictional, false);
+  SparseMatrix h_free = stiffness_matrix(net, free_dofs);
+  if (net.frictional) h_free = symmetric_part(h_free);
+  const LowestEigenvalue lowest = lowest_eigenvalue(ss, h_free, free_dofs.translations(), modes,
+                                                    options.max_skipped_modes);
   r.seconds.eigenvalue = since(t);
   r.lowest_eigenvalue = lowest.value;
   r.lowest_eigenvalue_note = lowest.note;

@@ -1,9 +1,10 @@
 #include "loosepack/rigidity/spectrum.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include <Eigen/Dense>
-#include <Spectra/SymEigsShiftSolver.h>
+#include <Spectra/SymEigsSolver.h>
 #include <fmt/format.h>
 
 #include "loosepack/core/errors.hpp"
@@ -12,52 +13,69 @@ namespace loosepack::rigidity {
 
 namespace {
 
-// (A - sigma I)^-1 x through a factor made at sigma, in the form Spectra calls.
-class ShiftInvert {
+// x -> P (A - sigma I)^-1 P x, through a factor made at sigma, in the form Spectra calls.
+class ProjectedInverse {
  public:
   using Scalar = double;
-  explicit ShiftInvert(const Factor& f) : factor_(f) {}
+  ProjectedInverse(const Factor& f, const Eigen::MatrixXd& kernel)
+      : factor_(f), kernel_(kernel), work_(f.size()) {}
   Eigen::Index rows() const { return factor_.size(); }
   Eigen::Index cols() const { return factor_.size(); }
-  void set_shift(const double& sigma) {
-    if (sigma != factor_.shift()) throw RunError("rigidity: shift differs from the factor's");
+  void perform_op(const double* x, double* y) const {
+    Eigen::Map<const Eigen::VectorXd> in(x, rows());
+    Eigen::Map<Eigen::VectorXd> out(y, rows());
+    work_ = in - kernel_ * (kernel_.transpose() * in);
+    factor_.solve(work_.data(), y);
+    out -= kernel_ * (kernel_.transpose() * out);
   }
-  void perform_op(const double* x, double* y) const { factor_.solve(x, y); }
 
  private:
   const Factor& factor_;
+  const Eigen::MatrixXd& kernel_;
+  mutable Eigen::VectorXd work_;
 };
 
-std::int64_t below(SuiteSparse& ss, const SparseMatrix& h, double sigma) {
+// Eigenvalues below sigma of h y = lambda (I - u u^T) y: the inertia of
+// B = A + sigma u u^T, A = h - sigma I. For sigma > 0, In([A, U; U^T, -I]) = In(A) + In(S)
+// with S = -I - U^T A^-1 U, and = In(-I) + In(B), U = sqrt(sigma) u; for sigma < 0,
+// B = A - U U^T, U = sqrt(-sigma) u, and In([A, U; U^T, I]) = In(A) + In(I - U^T A^-1 U)
+// = In(I) + In(B).
+std::int64_t below(SuiteSparse& ss, const SparseMatrix& h, const Eigen::MatrixXd& u, double sigma) {
   const Factor f = ss.factor(h, sigma, Factor::Kind::Ldlt);
   if (!f.ok())
     throw RunError(fmt::format("rigidity: LDL^T of H - {:.3g} I hit a zero pivot", sigma));
-  return f.negative_pivots();
+  const Eigen::Index d = u.cols();
+  Eigen::MatrixXd ainv_u(u.rows(), d);
+  for (Eigen::Index k = 0; k < d; ++k) f.solve(u.col(k).data(), ainv_u.col(k).data());
+  const double sign = sigma > 0.0 ? -1.0 : 1.0;
+  const Eigen::MatrixXd schur =
+      sign * Eigen::MatrixXd::Identity(d, d) - std::abs(sigma) * u.transpose() * ainv_u;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(schur, Eigen::EigenvaluesOnly);
+  const std::int64_t schur_negative = (eig.eigenvalues().array() < 0.0).count();
+  return f.negative_pivots() + schur_negative - (sigma > 0.0 ? d : 0);
 }
 
 }  // namespace
 
-ModeCount count_modes(SuiteSparse& ss, const SparseMatrix& h, double tolerance) {
+ModeCount count_modes(SuiteSparse& ss, const SparseMatrix& h, const Eigen::MatrixXd& u,
+                      double tolerance) {
   ModeCount m;
   m.tolerance = tolerance;
   if (h.rows() == 0) return m;
   m.factorisations = 1;
-  Factor f = ss.factor(h, tolerance, Factor::Kind::Cholesky);
-  if (f.ok()) {
-    m.factor.emplace(std::move(f));
-    return m;
-  }
-  const std::int64_t under_plus = below(ss, h, tolerance);
-  m.negative = below(ss, h, -tolerance);
+  if (ss.factor(h, tolerance, Factor::Kind::Cholesky).ok()) return m;
+  const std::int64_t under_plus = below(ss, h, u, tolerance);
+  m.negative = below(ss, h, u, -tolerance);
   m.zero = under_plus - m.negative;
   m.factorisations = 3;
   return m;
 }
 
-LowestEigenvalue lowest_eigenvalue(SuiteSparse& ss, const SparseMatrix& h, const ModeCount& modes,
+LowestEigenvalue lowest_eigenvalue(SuiteSparse& ss, const SparseMatrix& h,
+                                   const Eigen::MatrixXd& kernel, const ModeCount& modes,
                                    int max_skipped) {
   LowestEigenvalue out;
-  const Eigen::Index n = h.rows();
+  const Eigen::Index n = h.rows() - kernel.cols();
   if (modes.negative + modes.zero >= n) {
     out.note = "every eigenvalue is below the zero tolerance";
     return out;
@@ -66,42 +84,43 @@ LowestEigenvalue lowest_eigenvalue(SuiteSparse& ss, const SparseMatrix& h, const
     out.note = fmt::format("not computed: {} zero modes to skip (limit {})", modes.zero, max_skipped);
     return out;
   }
-  // Shift just below the zero modes: 1 / (lambda - sigma) is largest for them and next for
-  // the wanted eigenvalue; negative modes map below zero and are not selected.
-  const double sigma = modes.zero == 0 ? modes.tolerance : -modes.tolerance;
+  const double tol = modes.tolerance;
   const Eigen::Index nev = modes.zero + 1;
   const Eigen::Index ncv = std::min<Eigen::Index>(n, std::max<Eigen::Index>(2 * nev + 1, 20));
   if (ncv <= nev) {
-    // Too small for Lanczos: a dense eigensolver is exact enough and cheap.
+    // Too small for Lanczos: a dense eigensolver of P h P (the kernel maps to 0).
     const Eigen::MatrixXd dense = Eigen::MatrixXd(SparseMatrix(h.selfadjointView<Eigen::Lower>()));
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(dense, Eigen::EigenvaluesOnly);
-    for (Eigen::Index k = 0; k < n; ++k)
-      if (eig.eigenvalues()[k] >= modes.tolerance) {
+    const Eigen::MatrixXd p =
+        Eigen::MatrixXd::Identity(h.rows(), h.rows()) - kernel * kernel.transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(p * dense * p, Eigen::EigenvaluesOnly);
+    for (Eigen::Index k = 0; k < eig.eigenvalues().size(); ++k)
+      if (eig.eigenvalues()[k] >= tol) {
         out.value = eig.eigenvalues()[k];
         break;
       }
     return out;
   }
-  const Factor::Kind kind = modes.negative > 0 ? Factor::Kind::Ldlt : Factor::Kind::Cholesky;
-  std::optional<Factor> own;
-  if (!modes.factor) own.emplace(ss.factor(h, sigma, kind));
-  const Factor& f = modes.factor ? *modes.factor : *own;
+  // h + tol I is positive definite unless h has modes below -tol.
+  const Factor f = ss.factor(h, -tol, modes.negative > 0 ? Factor::Kind::Ldlt : Factor::Kind::Cholesky);
   if (!f.ok()) {
-    out.note = "not computed: the shifted factorisation failed";
+    out.note = "not computed: the factorisation of H + tol I failed";
     return out;
   }
-  ShiftInvert op(f);
-  Spectra::SymEigsShiftSolver<ShiftInvert> eigs(op, nev, ncv, sigma);
+  ProjectedInverse op(f, kernel);
+  Spectra::SymEigsSolver<ProjectedInverse> eigs(op, nev, ncv);
   eigs.init();
   eigs.compute(Spectra::SortRule::LargestAlge, 1000, 1e-10);
   out.operations = static_cast<int>(eigs.num_operations());
   if (eigs.info() != Spectra::CompInfo::Successful) {
-    out.note = "not computed: shift-invert Lanczos did not converge";
+    out.note = "not computed: Lanczos did not converge";
     return out;
   }
-  const Eigen::VectorXd values = eigs.eigenvalues();
-  for (Eigen::Index k = 0; k < values.size(); ++k)
-    if (values[k] >= modes.tolerance && (!out.value || values[k] < *out.value)) out.value = values[k];
+  const Eigen::VectorXd nu = eigs.eigenvalues();
+  for (Eigen::Index k = 0; k < nu.size(); ++k) {
+    if (!(nu[k] > 0.0)) continue;
+    const double lambda = 1.0 / nu[k] - tol;
+    if (lambda >= tol && (!out.value || lambda < *out.value)) out.value = lambda;
+  }
   if (!out.value) out.note = "not computed: Lanczos found only zero modes";
   return out;
 }

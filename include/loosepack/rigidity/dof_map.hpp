@@ -4,8 +4,11 @@
 // reduced set of an analysis: rattlers excluded, and the positions of one particle pinned,
 // which removes the D global translations exactly (they are zero modes of both matrices,
 // so pinning drops D zero eigenvalues and leaves rank and inertia otherwise unchanged).
+#include <cmath>
 #include <cstdint>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "loosepack/core/vec.hpp"
 
@@ -28,8 +31,9 @@ class DofMap {
     return m;
   }
 
-  // excluded[i]: particle i takes no part (a rattler). The first included particle is pinned.
-  static DofMap reduced(const std::vector<bool>& excluded, bool rotations) {
+  // excluded[i]: particle i takes no part (a rattler). With pin, the first included
+  // particle's positions are not coordinates.
+  static DofMap reduced(const std::vector<bool>& excluded, bool rotations, bool pin = true) {
     DofMap m;
     const auto n = excluded.size();
     m.position_.assign(n, -1);
@@ -39,7 +43,7 @@ class DofMap {
       if (excluded[i]) continue;
       m.included_[i] = true;
       ++m.particles_;
-      if (m.pinned_ < 0) {
+      if (pin && m.pinned_ < 0) {
         m.pinned_ = static_cast<int>(i);
         continue;
       }
@@ -64,7 +68,20 @@ class DofMap {
     return included_.empty() || included_[static_cast<std::size_t>(i)];
   }
   bool has_rotations() const { return rotations_; }
-  int pinned() const { return pinned_; }
+  int pinned() const { return pinned_; }  // -1 if none
+
+  // Columns e_k / sqrt(N'), e_k = 1 on the k-th position of every particle that has position
+  // coordinates. Unpinned: the D global translations, orthonormal. Pinned: u such that
+  // I - u u^T is the metric of the pinned coordinates y, |x - mean(x)|^2 = y^T (I - u u^T) y
+  // for the displacement x they stand for (the pinned particle at rest).
+  Eigen::MatrixXd translations() const {
+    Eigen::MatrixXd t = Eigen::MatrixXd::Zero(size_, D);
+    const double norm = 1.0 / std::sqrt(static_cast<double>(particles()));
+    for (std::size_t i = 0; i < position_.size(); ++i)
+      if (position_[i] >= 0)
+        for (int k = 0; k < D; ++k) t(position_[i] + k, k) = norm;
+    return t;
+  }
   int particles() const {
     return included_.empty() ? static_cast<int>(position_.size()) : particles_;
   }

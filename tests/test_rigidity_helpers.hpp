@@ -1,0 +1,39 @@
+#pragma once
+// Dense references for the rigidity tests: ranks by SVD and eigenvalues of the Hessian with
+// the translations projected out, for matrices small enough to decompose densely.
+#include <Eigen/Dense>
+
+#include "loosepack/analysis/rattlers.hpp"
+#include "loosepack/rigidity/compatibility.hpp"
+#include "loosepack/rigidity/hessian.hpp"
+
+namespace loosepack::test {
+
+inline Eigen::Index dense_rank(const rigidity::SparseMatrix& a, double relative_tol = 1e-9) {
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd{Eigen::MatrixXd(a)};
+  const auto& s = svd.singularValues();
+  if (s.size() == 0) return 0;
+  return (s.array() > relative_tol * s[0]).count();
+}
+
+// Eigenvalues of the Hessian of the non-rattlers on the complement of the translations,
+// ascending (the D translations removed from the list).
+template <int D>
+Eigen::VectorXd dense_spectrum(const rigidity::ContactNetwork<D>& net) {
+  std::vector<std::pair<int, int>> pairs;
+  for (const auto& c : net.contacts) pairs.emplace_back(c.i, c.j);
+  const auto coordination =
+      find_rattlers(net.particles, pairs, rattler_min_contacts(D, net.frictional));
+  const auto dofs = rigidity::DofMap<D>::reduced(coordination.rattler, net.frictional, false);
+  Eigen::MatrixXd h = Eigen::MatrixXd(rigidity::stiffness_matrix(net, dofs));
+  h = 0.5 * (h + h.transpose()).eval();
+  const Eigen::MatrixXd t = dofs.translations();
+  // Translations moved far above the spectrum, then dropped from the top.
+  const Eigen::MatrixXd shifted = h + 1e6 * t * t.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(shifted, Eigen::EigenvaluesOnly);
+  return eig.eigenvalues().head(h.rows() - D);
+}
+
+inline long count_below(const Eigen::VectorXd& v, double x) { return (v.array() < x).count(); }
+
+}  // namespace loosepack::test
