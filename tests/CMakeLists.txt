@@ -13,6 +13,7 @@ add_executable(loosepack_tests
   test_validation.cpp
   test_rigidity_hessian.cpp
   test_rigidity_structures.cpp
+  test_rigidity_jammed.cpp
 )
 target_link_libraries(loosepack_tests PRIVATE loosepack_core Catch2::Catch2)
 target_compile_definitions(loosepack_tests PRIVATE LOOSEPACK_SCENES_DIR="${PROJECT_SOURCE_DIR}/data/scenes"

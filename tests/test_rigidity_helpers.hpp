@@ -28,8 +28,10 @@ Eigen::VectorXd dense_spectrum(const rigidity::ContactNetwork<D>& net) {
   Eigen::MatrixXd h = Eigen::MatrixXd(rigidity::stiffness_matrix(net, dofs));
   h = 0.5 * (h + h.transpose()).eval();
   const Eigen::MatrixXd t = dofs.translations();
-  // Translations moved far above the spectrum, then dropped from the top.
-  const Eigen::MatrixXd shifted = h + 1e6 * t * t.transpose();
+  // Translations moved just above the spectrum (bounded by the largest row sum), then
+  // dropped from the top; a larger shift would cost absolute accuracy at the bottom.
+  const double top = 2.0 * h.cwiseAbs().rowwise().sum().maxCoeff() + 1.0;
+  const Eigen::MatrixXd shifted = h + top * t * t.transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(shifted, Eigen::EigenvaluesOnly);
   return eig.eigenvalues().head(h.rows() - D);
 }
