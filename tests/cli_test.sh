@@ -97,5 +97,26 @@ cut -d, -f1-11 "$killed/trace.csv" >"$work/t2"
 cmp -s "$work/t1" "$work/t2" && pass || fail "resumed trace differs from the uninterrupted one"
 cmp -s "$run/jammed.json" "$killed/jammed.json" && pass || fail "resumed jammed.json differs"
 
+# Rigidity analysis: the jammed state of the run above, and states it must refuse.
+expect 0 "" -- analyse --help
+expect 0 "" -- analyse "$run/jammed.json" --json "$work/rigidity.json"
+grep -qE '"floppy_modes": 0,' "$work/rigidity.json" && pass || fail "jammed state has floppy modes"
+grep -qE '"verdict": "(isostatic|hyperstatic)"' "$work/rigidity.json" && pass || fail "jammed state not rigid"
+for key in n rattlers contacts sliding_contacts dofs constraints rank rank_tolerance floppy_modes \
+  hessian_zero_modes isostatic_contacts excess_contacts lowest_eigenvalue verdict; do
+  grep -q "\"$key\"" "$work/rigidity.json" && pass || fail "analyse JSON lacks $key"
+done
+grep -qi "verdict" "$work/out" && pass || fail "analyse prints no table"
+expect 0 "" -- analyse "$scenes/s2d_086.json" --json "$work/random.json"
+grep -q '"verdict": "hypostatic"' "$work/random.json" && pass || fail "an unrelaxed random state is not hypostatic"
+expect 2 "missing.json" -- analyse "$work/missing.json"
+printf '{"format": "loosepack-state/1", "dim": 2, "box": [10, 10], "mu": 0, "diameters": [1, 1], "positions": [[1, 1], [5, 5]]}' >"$work/apart.json"
+expect 2 "no contacts" -- analyse "$work/apart.json"
+printf '{"format": "loosepack-state/1", "dim": 2, "box": [10, 10], "mu": 0, "diameters": [1, 1], "positions": [[1, 1], [1.9, 1]]}' >"$work/pair.json"
+expect 2 "rattler" -- analyse "$work/pair.json"
+printf '{"format": "loosepack-state/1", "dim": 2, "box": [10, 10], "mu": 0, "diameters": [1, 1], "positions": [[1, 1], [5, 5]], "contacts": [{"i": 0, "j": 1}]}' >"$work/listed.json"
+expect 2 "do not overlap" -- analyse "$work/listed.json"
+expect 2 "zero-tol" -- analyse "$run/jammed.json" --zero-tol -1
+
 echo "$passes passed, $failures failed"
 [ "$failures" -eq 0 ]
