@@ -16,15 +16,18 @@ inline Eigen::Index dense_rank(const rigidity::SparseMatrix& a, double relative_
   return (s.array() > relative_tol * s[0]).count();
 }
 
+template <int D>
+std::vector<bool> rattlers_of(const rigidity::ContactNetwork<D>& net) {
+  std::vector<std::pair<int, int>> pairs;
+  for (const auto& c : net.contacts) pairs.emplace_back(c.i, c.j);
+  return find_rattlers(net.particles, pairs, rattler_min_contacts(D, net.frictional)).rattler;
+}
+
 // Eigenvalues of the Hessian of the non-rattlers on the complement of the translations,
 // ascending (the D translations removed from the list).
 template <int D>
 Eigen::VectorXd dense_spectrum(const rigidity::ContactNetwork<D>& net) {
-  std::vector<std::pair<int, int>> pairs;
-  for (const auto& c : net.contacts) pairs.emplace_back(c.i, c.j);
-  const auto coordination =
-      find_rattlers(net.particles, pairs, rattler_min_contacts(D, net.frictional));
-  const auto dofs = rigidity::DofMap<D>::reduced(coordination.rattler, net.frictional, false);
+  const auto dofs = rigidity::DofMap<D>::reduced(rattlers_of(net), net.frictional, false);
   Eigen::MatrixXd h = Eigen::MatrixXd(rigidity::stiffness_matrix(net, dofs));
   h = 0.5 * (h + h.transpose()).eval();
   const Eigen::MatrixXd t = dofs.translations();

@@ -29,13 +29,6 @@ Packing<D> jammed_packing(int n, std::uint64_t seed) {
   return progress.jammed;
 }
 
-template <int D>
-std::vector<bool> rattlers_of(const ContactNetwork<D>& net) {
-  std::vector<std::pair<int, int>> pairs;
-  for (const auto& c : net.contacts) pairs.emplace_back(c.i, c.j);
-  return find_rattlers(net.particles, pairs, rattler_min_contacts(D, net.frictional)).rattler;
-}
-
 }  // namespace
 
 TEMPLATE_TEST_CASE_SIG("a frictionless jammed packing is rigid and at least isostatic",
@@ -52,7 +45,7 @@ TEMPLATE_TEST_CASE_SIG("a frictionless jammed packing is rigid and at least isos
   CHECK(rep.verdict != Verdict::Hypostatic);
 
   // Against dense references: the SVD rank and the spectrum without translations.
-  const auto dofs = DofMap<D>::reduced(rattlers_of(net), false);
+  const auto dofs = DofMap<D>::reduced(test::rattlers_of(net), false);
   CHECK(test::dense_rank(compatibility_matrix(net, dofs)) == rep.rank);
   const Eigen::VectorXd spectrum = test::dense_spectrum(net);
   CHECK(test::count_below(spectrum, rep.zero_eigenvalue_tolerance) == 0);
@@ -63,7 +56,7 @@ TEMPLATE_TEST_CASE_SIG("a frictionless jammed packing is rigid and at least isos
 TEST_CASE("deleting contacts beyond the self-stresses adds one floppy mode each", "[rigidity]") {
   const Packing<2> p = jammed_packing<2>(64, 1);
   ContactNetwork<2> net = frictionless_network(p);
-  const auto dofs = DofMap<2>::reduced(rattlers_of(net), false);
+  const auto dofs = DofMap<2>::reduced(test::rattlers_of(net), false);
   // Only backbone contacts: those with a rattler carry no column anyway.
   std::erase_if(net.contacts, [&](const auto& c) { return !dofs.includes(c.i) || !dofs.includes(c.j); });
   SuiteSparse ss;
