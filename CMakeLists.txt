@@ -33,6 +33,8 @@ add_library(loosepack_core
   src/energy/system.cpp
   src/energy/energy_anchor.cpp
   src/analysis/rattlers.cpp
+  src/analysis/contact_statistics.cpp
+  src/analysis/force_distributions.cpp
   src/minimise/minimisers.cpp
   src/io/state_json.cpp
   src/io/xyz.cpp

@@ -14,6 +14,8 @@ add_executable(loosepack_tests
   test_rigidity_hessian.cpp
   test_rigidity_structures.cpp
   test_rigidity_jammed.cpp
+  test_friction.cpp
+  test_friction_protocol.cpp
 )
 target_link_libraries(loosepack_tests PRIVATE loosepack_core Catch2::Catch2)
 target_compile_definitions(loosepack_tests PRIVATE LOOSEPACK_SCENES_DIR="${PROJECT_SOURCE_DIR}/data/scenes"
@@ -25,3 +27,6 @@ catch_discover_tests(loosepack_tests TEST_SPEC "[validation]" TEST_PREFIX "valid
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:loosepack>
          ${PROJECT_SOURCE_DIR}/data/scenes)
 set_tests_properties(cli PROPERTIES LABELS fast TIMEOUT 600)
+
+add_test(NAME cli_friction COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_friction_test.sh $<TARGET_FILE:loosepack>)
+set_tests_properties(cli_friction PROPERTIES LABELS fast TIMEOUT 600)

@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "loosepack/analysis/contact_statistics.hpp"
+#include "loosepack/analysis/force_distributions.hpp"
 #include "loosepack/analysis/rattlers.hpp"
 #include "loosepack/core/errors.hpp"
 #include "loosepack/io/atomic_file.hpp"
@@ -30,19 +32,16 @@ struct DecompressArgs {
   bool quiet = false;
 };
 
-// Friction arrives with the tangential contact model; until then it is refused.
-void refuse_friction(const DecompressionConfig& c) {
-  if (c.mu > 0.0)
-    throw InputError(fmt::format(
-        "--mu {}: frictional contacts are not implemented in this version; use --mu 0", c.mu));
-}
-
 std::string mu_label(double mu) { return fmt::format("{:g}", mu); }
 
 nlohmann::json summary_json(const DecompressionConfig& c, const DecompressionResult& r) {
   const auto& m = r.last_jammed;
   const int backbone = c.n - m.rattlers;
-  const int isostatic = c.dim * (backbone - 1) + 1;
+  // DESIGN.md section 5: frictionless D (N' - 1) + 1; frictional z_iso N' / 2 with
+  // z_iso = D + 1 + 2 (D - 1) n_m / D and n_m the mobilised contacts per non-rattler.
+  const double isostatic =
+      c.mu > 0.0 ? 0.5 * (c.dim + 1) * backbone + (c.dim - 1.0) * m.sliding_contacts / c.dim
+                 : static_cast<double>(c.dim * (backbone - 1) + 1);
   return {
       {"dim", c.dim},
       {"n", c.n},
@@ -82,6 +81,9 @@ nlohmann::json summary_json(const DecompressionConfig& c, const DecompressionRes
         {"backbone_contacts", m.backbone_contacts},
         {"rattlers", m.rattlers},
         {"sliding_fraction", m.sliding_fraction},
+        {"sliding_threshold_zeta", sliding_zeta},
+        {"mean_zeta", m.mean_zeta},
+        {"mobilised_contacts", m.sliding_contacts},
         {"max_residual", m.max_residual},
         {"isostatic_contacts", isostatic},
         {"excess_contacts", m.backbone_contacts - isostatic}}},
@@ -140,9 +142,18 @@ int run(const DecompressArgs& args, const DecompressionConfig& config, const fs:
                  progress.trace.back().step, progress.trace.back().measures.phi);
   } else {
     if (!args.quiet)
-      fmt::print(stderr, "preparing {}D, N = {}, seed {}: relaxing a random packing at phi = {}\n", D,
-                 config.n, config.seed, config.phi_init);
-    progress = prepare_decompression<D>(config);
+      fmt::print(stderr, "preparing {}D, N = {}, seed {}: {}\n", D, config.n, config.seed,
+                 config.prep == "frictional"
+                     ? fmt::format("compressing with friction from phi = {} to {}",
+                                   config.phi_init - config.prep_range, config.phi_init)
+                     : fmt::format("relaxing a random packing at phi = {}", config.phi_init));
+    const CompressionCallback compression_progress = [&](const PackingMeasures& m, long evals,
+                                                         long total) {
+      if (!args.quiet)
+        fmt::print(stderr, "compress  phi {:.8f}  p {:.3e}  z {:.4f}  evals {:>9d}  total {:>10d}\n",
+                   m.phi, m.pressure, m.z, evals, total);
+    };
+    progress = prepare_decompression<D>(config, compression_progress);
     const TrialReport first{TrialOutcome::Accepted, config.phi_init, {}};
     write_outputs(progress, first);
     print(progress, first);
@@ -154,6 +165,8 @@ int run(const DecompressArgs& args, const DecompressionConfig& config, const fs:
   };
   continue_decompression(config, progress, hooks);
   const auto result = decompression_result(config, progress);
+  for (const auto& [name, csv] : force_distribution_csvs(progress.jammed))
+    write_file_atomically(dir / name, csv);
   write_file_atomically(dir / "summary.json", summary_json(config, result).dump(2) + "\n");
   fmt::print("phi_c = {:.6f} +- {:.1e}\nz_c   = {:.4f} +- {:.1e}\n", result.fit.phi_c,
              result.fit.phi_c_err, result.fit.z_c, result.fit.z_c_err);
@@ -220,7 +233,6 @@ Command add_decompress(CLI::App& app) {
       if (sub->count("--phi-init") == 0) config.phi_init = default_phi_init(config.dim);
       std::string why;
       if (!config.is_valid(&why)) throw InputError(why);
-      refuse_friction(config);
       if (a.out.empty()) {
         dir = fresh_folder(fs::path("runs") / fmt::format("{}d-n{}-mu{}-seed{}", config.dim, config.n,
                                                           mu_label(config.mu), config.seed));

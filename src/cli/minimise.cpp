@@ -26,16 +26,22 @@ struct MinimiseArgs {
   bool quiet = false;
 };
 
+// A frictional state is one strain step: displacements are measured from its positions,
+// its springs are the committed ones, and the relaxed state's springs are committed.
+template <int D, class T>
+minimise::Summary relax(Packing<D>& p, minimise::Method method, const minimise::Options& options) {
+  System<D, T> system(p);
+  Eigen::VectorXd x = System<D, T>::coordinates_of(p);
+  const auto summary = minimise::minimise(method, system, x, options);
+  system.store_state(x, p);
+  return summary;
+}
+
 template <int D>
 int run(const MinimiseArgs& a, const nlohmann::json& state, minimise::Method method) {
   Packing<D> p = state_from_json<D>(state, a.input);
-  if (p.frictional())
-    throw InputError(fmt::format("{}: mu = {}: frictional states are not supported by this version",
-                                 a.input, p.mu));
-  System<D> system(p);
-  Eigen::VectorXd x = System<D>::coordinates_of(p);
-  const auto summary = minimise::minimise(method, system, x, a.options);
-  system.store_positions(x, p);
+  const auto summary = p.frictional() ? relax<D, SpringTangential>(p, method, a.options)
+                                      : relax<D, NoTangential>(p, method, a.options);
   write_packing_state(a.output, p);
   if (!a.report.empty()) {
     const nlohmann::json report = {{"termination", minimise::to_string(summary.termination)},

@@ -19,7 +19,7 @@ constexpr int prefetch_distance = 16;  // particles ahead, in the gather and the
 
 template <int D, class T>
 System<D, T>::System(const Packing<D>& packing, double skin, double inner_skin)
-    : box_(packing.box), normal_{packing.kn}, particles_(packing.size()) {
+    : box_(packing.box), normal_{packing.kn}, mu_(packing.mu), particles_(packing.size()) {
   radii_.reserve(packing.diameters.size());
   for (double d : packing.diameters) radii_.push_back(0.5 * d);
   const double d_max = 2.0 * *std::max_element(radii_.begin(), radii_.end());
@@ -48,6 +48,82 @@ System<D, T>::System(const Packing<D>& packing, double skin, double inner_skin)
     internal_radii_[p] = radii_[static_cast<std::size_t>(order_[p])];
     internal_[p].radius = internal_radii_[p];
   }
+  if constexpr (T::has_springs) {
+    if (packing.positions.size() != n)
+      throw InputError("a frictional system needs the positions of its strain step");
+    SpringState<D>& s = springs_;
+    s.mu = packing.mu;
+    s.kt = packing.kt;
+    s.reference.resize(n);
+    for (std::size_t p = 0; p < n; ++p) s.reference[p] = packing.positions[static_cast<std::size_t>(order_[p])];
+    s.rotation.assign(n * rotation_dofs<D>, 0.0);
+    s.torque.assign(n * rotation_dofs<D>, 0.0);
+    std::vector<int> internal_of(n);
+    for (std::size_t p = 0; p < n; ++p) internal_of[static_cast<std::size_t>(order_[p])] = static_cast<int>(p);
+    for (const auto& record : packing.springs) {
+      if (record.i < 0 || record.j < 0 || record.i >= particles_ || record.j >= particles_ ||
+          record.i == record.j)
+        throw InputError(fmt::format("spring of contact ({}, {}) names no pair of particles",
+                                     record.i, record.j));
+      const int a = internal_of[static_cast<std::size_t>(record.i)];
+      const int b = internal_of[static_cast<std::size_t>(record.j)];
+      // Stored against the lower internal index: the spring of b against a is -xi.
+      if (a < b)
+        s.committed.push_back({a, b, record.spring});
+      else
+        s.committed.push_back({b, a, Vec<D>(-record.spring)});
+    }
+    const auto before = [](const auto& u, const auto& v) { return u.a != v.a ? u.a < v.a : u.b < v.b; };
+    const auto same = [](const auto& u, const auto& v) { return u.a == v.a && u.b == v.b; };
+    std::sort(s.committed.begin(), s.committed.end(), before);
+    if (std::adjacent_find(s.committed.begin(), s.committed.end(), same) != s.committed.end())
+      throw InputError("a contact's spring is listed twice");
+    // Every contact at the step's start carries a spring, zero unless committed earlier.
+    std::vector<ListParticle<D>> start(n);
+    for (std::size_t p = 0; p < n; ++p) {
+      for (int k = 0; k < D; ++k) start[p].x[k] = s.reference[p][k];
+      start[p].radius = internal_radii_[p];
+    }
+    VerletList<D> touching;
+    touching.build(box_, start.data(), particles_, 0.0);
+    for (const auto& pair : touching.pairs()) {
+      const Vec<D> r = s.reference[static_cast<std::size_t>(pair.i)] + pair.shift -
+                       s.reference[static_cast<std::size_t>(pair.j)];
+      const double reach = internal_radii_[static_cast<std::size_t>(pair.i)] +
+                           internal_radii_[static_cast<std::size_t>(pair.j)];
+      if (r.squaredNorm() < reach * reach)
+        s.committed.push_back({std::min(pair.i, pair.j), std::max(pair.i, pair.j), Vec<D>::Zero()});
+    }
+    // Committed springs come first, so that a stable sort keeps them ahead of the zero ones.
+    std::stable_sort(s.committed.begin(), s.committed.end(), before);
+    std::vector<typename SpringState<D>::Committed> unique;
+    unique.reserve(s.committed.size());
+    for (const auto& c : s.committed) {
+      if (!unique.empty() && same(unique.back(), c)) continue;
+      unique.push_back(c);
+    }
+    s.committed = std::move(unique);
+  }
+}
+
+template <int D, class T>
+void System<D, T>::map_springs() {
+  if constexpr (T::has_springs) {
+    SpringState<D>& s = springs_;
+    const auto& pairs = list_.ordered_pairs();
+    s.slot.assign(pairs.size(), -1);
+    if (s.committed.empty()) return;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const int a = std::min(pairs[k].i, pairs[k].j), b = std::max(pairs[k].i, pairs[k].j);
+      const auto it = std::lower_bound(
+          s.committed.begin(), s.committed.end(), std::pair{a, b},
+          [](const auto& c, const std::pair<int, int>& key) {
+            return c.a != key.first ? c.a < key.first : c.b < key.second;
+          });
+      if (it != s.committed.end() && it->a == a && it->b == b)
+        s.slot[k] = static_cast<int>(it - s.committed.begin());
+    }
+  }
 }
 
 template <int D, class T>
@@ -59,7 +135,9 @@ void System<D, T>::gather_internal_x() {
 }
 
 template <int D, class T>
-void System<D, T>::set_energy_anchor(const Eigen::VectorXd& x_ref) {
+void System<D, T>::set_energy_anchor(const Eigen::VectorXd& x_ref)
+  requires(!T::has_springs)
+{
   refresh(x_ref);
   gather_internal_x();
   anchor_.reset(list_.pairs(), internal_radii_, normal_.kn, internal_x_);
@@ -113,6 +191,7 @@ void System<D, T>::refresh(const Eigen::VectorXd& x) {
   if (build) {
     list_.build(box_, out, particles_, skin_);
     list_needs_build_ = false;
+    map_springs();
   }
   if (select) {
     list_.select(out, inner_skin_);
@@ -247,6 +326,7 @@ void System<D, T>::for_each_contact(const Eigen::VectorXd& x, Visit&& visit) {
 
 template <int D, class T>
 double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) {
+  if constexpr (T::has_springs) return evaluate_frictional(x, force);
   if (force.size() != size()) force.resize(size());
   double energy = 0.0, virial = 0.0, sum_fn = 0.0;
   int contacts = 0;
@@ -286,26 +366,149 @@ double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) 
   return energy;
 }
 
+// The tangential state of the contact at list position index (internal a < b, normal n)
+// at the current coordinates. A pair that was not in contact when the step started has
+// no spring yet: it forms within the step and is created at zero when the step is
+// committed. (Giving it the relative displacement since the step started instead, which
+// predates the contact, sets FIRE and steepest descent on limit cycles in 3D packings at
+// mu = 1.)
+template <int D, class T>
+TangentialForce<D> System<D, T>::contact_tangential(int index, int a, int b, const Vec<D>& n,
+                                                    double fn) const
+  requires(T::has_springs)
+{
+  const SpringState<D>& s = springs_;
+  const int slot = s.slot[static_cast<std::size_t>(index)];
+  if (slot < 0) return {};
+  constexpr int R = rotation_dofs<D>;
+  using ConstRotMap = Eigen::Map<const Rot<D>>;
+  const double* q = s.rotation.data();
+  const Vec<D> du = (Eigen::Map<const Vec<D>>(internal_[a].x) - s.reference[a]) -
+                    (Eigen::Map<const Vec<D>>(internal_[b].x) - s.reference[b]) -
+                    rotation_cross(Rot<D>(ConstRotMap(q + R * a) + ConstRotMap(q + R * b)), n);
+  return tangential_force<D>(s.committed[static_cast<std::size_t>(slot)].xi, du, n, s.kt, s.mu, fn);
+}
+
+// The same pair loop with the spring model of DESIGN.md section 2: each contact's trial
+// spring from its committed spring and the contact-point displacement since the step
+// started, projected onto the Coulomb cone; forces, and torques over R as the forces of the
+// arc-length rotations.
+template <int D, class T>
+double System<D, T>::evaluate_frictional(const Eigen::VectorXd& x, Eigen::VectorXd& force) {
+  if constexpr (T::has_springs) {
+    constexpr int R = rotation_dofs<D>;
+    using RotMap = Eigen::Map<Rot<D>>;
+    if (force.size() != size()) force.resize(size());
+    SpringState<D>& s = springs_;
+    const int* order = order_.data();
+    const double* in = x.data() + static_cast<std::ptrdiff_t>(D) * particles_;
+    for (int p = 0; p < particles_; ++p)
+      for (int k = 0; k < R; ++k) s.rotation[R * p + k] = in[R * order[p] + k];
+
+    double potential = 0.0, elastic = 0.0, virial = 0.0, sum_fn = 0.0;
+    int contacts = 0, sliding = 0;
+    double* f = internal_force_.data();
+    double* torque = s.torque.data();
+    const HarmonicNormal normal = normal_;
+    const double kt = s.kt, mu = s.mu;
+    for_each_contact(x, [&](int index, const CompactPair& pair, const Vec<D>& n, double dist,
+                            double overlap) {
+      const int a = pair.i, b = pair.j;
+      const double fn = normal.force(overlap);
+      const TangentialForce<D> t = contact_tangential(index, a, b, n, fn);
+      const Vec<D> fa = fn * n + t.force;
+      Eigen::Map<Vec<D>>(f + force_stride * a) += fa;
+      Eigen::Map<Vec<D>>(f + force_stride * b) -= fa;
+      // tau_i / R_i = tau_j / R_j = -n x f_t.
+      const Rot<D> g = -normal_cross(n, t.force);
+      RotMap(torque + R * a) += g;
+      RotMap(torque + R * b) += g;
+      const double e_normal = normal.energy(overlap);
+      potential += e_normal + spring_potential(kt, t.trial_length, mu * fn, t.sliding);
+      elastic += e_normal + 0.5 * kt * t.spring.squaredNorm();
+      virial += fn * dist;
+      sum_fn += fn;
+      ++contacts;
+      sliding += t.sliding ? 1 : 0;
+    });
+    double* out = force.data();
+    double* out_rot = out + static_cast<std::ptrdiff_t>(D) * particles_;
+    for (int p = 0; p < particles_; ++p) {
+      for (int k = 0; k < D; ++k) {
+        out[D * order[p] + k] = f[force_stride * p + k];
+        f[force_stride * p + k] = 0.0;
+      }
+      for (int k = 0; k < R; ++k) {
+        out_rot[R * order[p] + k] = torque[R * p + k];
+        torque[R * p + k] = 0.0;
+      }
+    }
+    s.sliding_contacts = sliding;
+    s.elastic_energy = elastic;
+    totals_.energy = elastic;
+    totals_.pressure = virial / (D * box_.volume());
+    totals_.contacts = contacts;
+    totals_.mean_normal_force = contacts > 0 ? sum_fn / contacts : 0.0;
+    return potential;
+  } else {
+    (void)x;
+    (void)force;
+    return 0.0;
+  }
+}
+
+template <int D, class T>
+int System<D, T>::sliding_contacts() const {
+  if constexpr (T::has_springs)
+    return springs_.sliding_contacts;
+  else
+    return 0;
+}
+
 template <int D, class T>
 double System<D, T>::max_block_norm(const Eigen::VectorXd& v) const {
   double largest = 0.0;
-  const Eigen::Index blocks = v.size() / D;
+  const Eigen::Index positions = static_cast<Eigen::Index>(D) * particles_;
+  const Eigen::Index blocks = std::min<Eigen::Index>(v.size(), positions) / D;
   for (Eigen::Index b = 0; b < blocks; ++b)
     largest = std::max(largest, v.template segment<D>(D * b).squaredNorm());
+  if constexpr (T::has_rotations) {
+    constexpr int R = rotation_dofs<D>;
+    const Eigen::Index rotations = (v.size() - positions) / R;
+    for (Eigen::Index b = 0; b < rotations; ++b)
+      largest = std::max(largest, v.template segment<R>(positions + R * b).squaredNorm());
+  }
   return std::sqrt(largest);
 }
 
 template <int D, class T>
 std::vector<Contact<D>> System<D, T>::contacts(const Eigen::VectorXd& x) {
   std::vector<Contact<D>> out;
-  for_each_contact(x, [&](int, const CompactPair& pair, const Vec<D>& n, double dist,
+  if constexpr (T::has_springs) {
+    // The rotations of x, gathered as evaluate does.
+    Eigen::VectorXd unused;
+    evaluate_frictional(x, unused);
+  }
+  for_each_contact(x, [&](int index, const CompactPair& pair, const Vec<D>& n, double dist,
                           double overlap) {
     const int i = input_index(pair.i), j = input_index(pair.j);
-    // Reported with i < j in input numbering; n still points from j to i.
-    if (i < j)
-      out.push_back({i, j, n, dist, overlap, normal_.force(overlap)});
-    else
-      out.push_back({j, i, Vec<D>(-n), dist, overlap, normal_.force(overlap)});
+    Contact<D> c{i, j, n, dist, overlap, normal_.force(overlap)};
+    if constexpr (T::has_springs) {
+      const TangentialForce<D> t = contact_tangential(index, pair.i, pair.j, n, c.normal_force);
+      c.tangential_force = t.force;
+      c.spring = t.spring;
+      c.sliding = t.sliding;
+    } else {
+      (void)index;
+    }
+    // Reported with i < j in input numbering; n, f_t and the spring are those of i.
+    if (j < i) {
+      std::swap(c.i, c.j);
+      c.normal = -c.normal;
+      c.tangential_force = -c.tangential_force;
+      c.spring = -c.spring;
+    }
+    out.push_back(c);
   });
   std::sort(out.begin(), out.end(), [](const Contact<D>& a, const Contact<D>& b) {
     return a.i != b.i ? a.i < b.i : a.j < b.j;
@@ -315,9 +518,20 @@ std::vector<Contact<D>> System<D, T>::contacts(const Eigen::VectorXd& x) {
 
 template <int D, class T>
 Eigen::VectorXd System<D, T>::coordinates_of(const Packing<D>& packing) {
-  Eigen::VectorXd x(static_cast<Eigen::Index>(D) * packing.size());
+  Eigen::VectorXd x =
+      Eigen::VectorXd::Zero(static_cast<Eigen::Index>(D + rotation_block) * packing.size());
   for (int i = 0; i < packing.size(); ++i) x.template segment<D>(D * i) = packing.positions[i];
   return x;
+}
+
+template <int D, class T>
+void System<D, T>::store_state(const Eigen::VectorXd& x, Packing<D>& packing) {
+  if constexpr (T::has_springs) {
+    std::vector<SpringRecord<D>> committed;
+    for (const auto& c : contacts(x)) committed.push_back({c.i, c.j, c.spring});
+    packing.springs = std::move(committed);
+  }
+  store_positions(x, packing);
 }
 
 template <int D, class T>
@@ -329,5 +543,7 @@ void System<D, T>::store_positions(const Eigen::VectorXd& x, Packing<D>& packing
 
 template class System<2>;
 template class System<3>;
+template class System<2, SpringTangential>;
+template class System<3, SpringTangential>;
 
 }  // namespace loosepack

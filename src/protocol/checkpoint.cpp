@@ -18,11 +18,13 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Options, tol, abs_tol, max_force_evals, stall
                                    lbfgs_max_restarts)
 }  // namespace minimise
 
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DecompressionConfig, dim, n, mu, seed, phi_init, method, kt_ratio, prep, history,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DecompressionConfig, dim, n, mu, seed, phi_init, method, kt_ratio, prep,
+                                   prep_range, prep_step, history,
                                    resolution, first_step, max_step, step_fraction, unjammed_energy,
                                    fit_pressure_max, max_trials, minimiser)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PackingMeasures, phi, pressure, energy_per_particle, z, contacts,
-                                   backbone_contacts, rattlers, sliding_fraction, max_force,
+                                   backbone_contacts, rattlers, sliding_fraction, mean_zeta,
+                                   sliding_contacts, max_force,
                                    max_residual)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TraceRow, step, measures, iterations, force_evals, seconds)
 

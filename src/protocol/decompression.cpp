@@ -41,6 +41,10 @@ bool DecompressionConfig::is_valid(std::string* why) const {
     return fail(fmt::format("first step must lie in [resolution, phi-init), got {}", first_step));
   if (!(max_step >= first_step && max_step < phi_init))
     return fail(fmt::format("max step must lie in [first step, phi-init), got {}", max_step));
+  if (!(prep_range > 0.0 && prep_range < phi_init))
+    return fail(fmt::format("prep range must lie in (0, phi-init), got {}", prep_range));
+  if (!(prep_step >= resolution && prep_step <= prep_range))
+    return fail(fmt::format("prep step must lie in [resolution, prep range], got {}", prep_step));
   if (!(step_fraction > 0.0 && step_fraction <= 1.0))
     return fail(fmt::format("step fraction must lie in (0, 1], got {}", step_fraction));
   if (!(unjammed_energy > 0.0 && std::isfinite(unjammed_energy)))
@@ -49,6 +53,12 @@ bool DecompressionConfig::is_valid(std::string* why) const {
     return fail(fmt::format("fit pressure window must be > 0, got {}", fit_pressure_max));
   if (max_trials < 1) return fail(fmt::format("max trials must be >= 1, got {}", max_trials));
   return minimiser.is_valid(why);
+}
+
+int history_reset_interval(const std::string& history) {
+  if (history == "none") return 1;
+  if (history.rfind("reset=", 0) == 0) return std::stoi(history.substr(6));
+  return 0;
 }
 
 namespace {
@@ -62,27 +72,36 @@ struct Relaxation {
   double seconds = 0.0;
 };
 
-// Relaxes p at fixed box. The run stops early once the energy falls below the unjamming
-// threshold: the minimum it would reach lies lower still.
-template <int D>
-Relaxation<D> relax(Packing<D> p, const DecompressionConfig& config) {
+// Relaxes p at fixed box with the tangential model T. The run stops early once the energy
+// falls below the unjamming threshold: the minimum it would reach lies lower still. With a
+// spring model the springs of the relaxed state are committed into the result.
+template <int D, class T>
+Relaxation<D> relax_with(Packing<D> p, const DecompressionConfig& config) {
   const auto start = std::chrono::steady_clock::now();
-  System<D> system(p);
-  Eigen::VectorXd x = System<D>::coordinates_of(p);
+  System<D, T> system(p);
+  Eigen::VectorXd x = System<D, T>::coordinates_of(p);
   const double threshold = config.unjammed_energy * p.size();
   const minimise::Callback stop_when_unjammed = [threshold](const minimise::Progress& progress) {
     return progress.energy >= threshold;
   };
   Relaxation<D> r;
   r.summary = minimise::minimise(config.method, system, x, config.minimiser, stop_when_unjammed);
-  system.store_positions(x, p);
   r.measures = measure(system, x, packing_fraction(p));
+  system.store_state(x, p);
   r.unjammed = r.summary.termination == minimise::Termination::StoppedByCallback ||
                r.measures.energy_per_particle < config.unjammed_energy ||
                r.measures.rattlers == p.size();
   r.packing = std::move(p);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
+}
+
+// The spring model wherever friction is on (or forced, to test its code path at mu = 0).
+template <int D>
+Relaxation<D> relax(Packing<D> p, const DecompressionConfig& config, bool friction_on) {
+  if (friction_on && (config.mu > 0.0 || config.spring_model_at_zero_mu))
+    return relax_with<D, SpringTangential>(std::move(p), config);
+  return relax_with<D, NoTangential>(std::move(p), config);
 }
 
 template <int D>
@@ -105,12 +124,60 @@ double next_step(const DecompressionConfig& config, const std::vector<TraceRow>&
 
 }  // namespace
 
+namespace {
+
+// The frictional preparation: friction on during a quasi-static compression, in steps of
+// prep_step from a relaxed random start prep_range below phi_init, each step relaxed and
+// its springs committed. A step that does not converge is retried at half the size.
 template <int D>
-DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config) {
+Relaxation<D> compress_with_friction(const DecompressionConfig& config, Packing<D> start,
+                                     long& force_evals, double& seconds,
+                                     const CompressionCallback& on_step) {
+  const double phi_start = config.phi_init - config.prep_range;
+  scale_to_packing_fraction(start, phi_start);
+  Relaxation<D> r = relax(std::move(start), config, false);
+  force_evals += r.summary.force_evals;
+  seconds += r.seconds;
+  double step = config.prep_step;
+  while (packing_fraction(r.packing) < config.phi_init * (1.0 - 1e-15)) {
+    Packing<D> trial = r.packing;
+    const double phi = std::min(packing_fraction(trial) + step, config.phi_init);
+    scale_to_packing_fraction(trial, phi);
+    Relaxation<D> next = relax(std::move(trial), config, true);
+    force_evals += next.summary.force_evals;
+    seconds += next.seconds;
+    if (!next.unjammed && !next.summary.converged()) {
+      step *= 0.5;
+      if (step < config.resolution)
+        throw RunError(fmt::format("the frictional compression did not converge at phi = {}: {}",
+                                   phi, next.summary.brief_report()));
+      continue;
+    }
+    r = std::move(next);
+    if (on_step) on_step(r.measures, r.summary.force_evals, force_evals);
+  }
+  return r;
+}
+
+}  // namespace
+
+template <int D>
+DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config,
+                                               const CompressionCallback& on_step) {
   auto start = random_packing<D>(default_diameters<D>(config.n), config.phi_init, config.seed);
   start.mu = config.mu;
   start.kt = config.kt_ratio * start.kn;
-  auto r = relax(std::move(start), config);
+  long force_evals = 0;
+  double seconds = 0.0;
+  // Friction is switched on after a frictionless preparation: that state balances with
+  // every spring at zero, so it needs no further relaxation.
+  Relaxation<D> r = config.prep == "frictional"
+                        ? compress_with_friction(config, std::move(start), force_evals, seconds, on_step)
+                        : relax(std::move(start), config, false);
+  if (config.prep != "frictional") {
+    force_evals = r.summary.force_evals;
+    seconds = r.seconds;
+  }
   if (r.unjammed)
     throw RunError(fmt::format("the packing at phi-init = {} is not jammed (energy per particle "
                                "{:.3g}); start from a larger --phi-init",
@@ -120,8 +187,8 @@ DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config
                                r.summary.brief_report()));
   DecompressionProgress<D> progress;
   progress.trace.push_back(row_of(0, r));
-  progress.force_evals = r.summary.force_evals;
-  progress.wall_seconds = r.seconds;
+  progress.force_evals = force_evals;
+  progress.wall_seconds = seconds;
   progress.step_size = config.first_step;
   progress.step_ceiling = config.max_step;
   progress.jammed = std::move(r.packing);
@@ -141,9 +208,12 @@ void continue_decompression(const DecompressionConfig& config, DecompressionProg
       break;
     }
     Packing<D> trial = progress.jammed;
+    // The affine step is normal at every contact and leaves the springs as they are.
     scale_to_packing_fraction(trial, packing_fraction(trial) - progress.step_size);
+    const int reset = history_reset_interval(config.history);
+    if (reset > 0 && static_cast<int>(progress.trace.size()) % reset == 0) trial.springs.clear();
     const double phi_trial = packing_fraction(trial);
-    auto r = relax(std::move(trial), config);
+    auto r = relax(std::move(trial), config, true);
     ++progress.trials;
     progress.force_evals += r.summary.force_evals;
     progress.wall_seconds += r.seconds;
@@ -183,7 +253,8 @@ DecompressionResult decompression_result(const DecompressionConfig& config,
 }
 
 #define LOOSEPACK_INSTANTIATE(D)                                                              \
-  template DecompressionProgress<D> prepare_decompression<D>(const DecompressionConfig&);     \
+  template DecompressionProgress<D> prepare_decompression<D>(const DecompressionConfig&,      \
+                                                             const CompressionCallback&);     \
   template void continue_decompression<D>(const DecompressionConfig&, DecompressionProgress<D>&, \
                                           const DecompressionHooks<D>&);                      \
   template DecompressionResult decompression_result<D>(const DecompressionConfig&,            \

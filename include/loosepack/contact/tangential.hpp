@@ -1,6 +1,13 @@
 #pragma once
-// Tangential contact models. A model declares what state it needs: the history-free model
-// needs none, so a frictionless scene carries no springs, rotations or slip projection.
+// Tangential contact models (DESIGN.md section 2). A model declares what state it needs:
+// the history-free model needs none, so a frictionless scene carries no springs, rotations
+// or slip projection; the spring model carries one tangential spring per contact and a
+// rotation per particle.
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "loosepack/core/vec.hpp"
 
 namespace loosepack {
 
@@ -9,5 +16,79 @@ struct NoTangential {
   static constexpr bool has_springs = false;
   static constexpr bool has_rotations = false;
 };
+
+// Linear tangential spring with Coulomb friction: the spring xi of a contact is committed
+// at the end of each strain step and the trial spring of the current step is
+// T(xi_0) + du_t, projected onto the Coulomb cone.
+struct SpringTangential {
+  static constexpr bool has_springs = true;
+  static constexpr bool has_rotations = true;
+};
+
+// The committed spring xi_0 carried onto the tangent plane of normal n: its normal part
+// removed and the rest rescaled to the old length (zero if nothing is left).
+template <int D>
+inline Vec<D> transport_spring(const Vec<D>& xi0, const Vec<D>& n) {
+  const double length2 = xi0.squaredNorm();
+  if (length2 == 0.0) return Vec<D>::Zero();
+  const Vec<D> in_plane = xi0 - xi0.dot(n) * n;
+  const double in_plane2 = in_plane.squaredNorm();
+  if (in_plane2 == 0.0) return Vec<D>::Zero();
+  return in_plane * std::sqrt(length2 / in_plane2);
+}
+
+// w x n for a rotation w (a 3-vector in 3D, a scalar about z in 2D).
+inline Vec<3> rotation_cross(const Vec<3>& w, const Vec<3>& n) { return w.cross(n); }
+inline Vec<2> rotation_cross(const Eigen::Matrix<double, 1, 1>& w, const Vec<2>& n) {
+  return Vec<2>(-w[0] * n[1], w[0] * n[0]);
+}
+
+// n x f as a rotation: a 3-vector in 3D, its z component in 2D.
+inline Vec<3> normal_cross(const Vec<3>& n, const Vec<3>& f) { return n.cross(f); }
+inline Eigen::Matrix<double, 1, 1> normal_cross(const Vec<2>& n, const Vec<2>& f) {
+  return Eigen::Matrix<double, 1, 1>(n[0] * f[1] - n[1] * f[0]);
+}
+
+// The Coulomb slip projection: if the spring force k_t |xi| exceeds mu f_n, xi is shortened
+// along itself to |xi| = mu f_n / k_t, and the contact slides (returns true). The force
+// on i is then -k_t xi, of magnitude mu f_n exactly; a spring within the cone is untouched.
+template <int D>
+inline bool project_onto_coulomb_cone(Vec<D>& xi, double kt, double mu, double fn) {
+  const double limit = mu * fn;
+  const double length = xi.norm();
+  if (!(kt * length > limit)) return false;
+  xi *= limit / (kt * length);
+  return true;
+}
+
+// The tangential part of one contact's state at the current coordinates.
+template <int D>
+struct TangentialForce {
+  Vec<D> spring = Vec<D>::Zero();  // trial spring after the slip projection: to be committed
+  Vec<D> force = Vec<D>::Zero();   // on i: -k_t spring
+  double trial_length = 0.0;  // |xi_trial| before the projection
+  bool sliding = false;
+};
+
+// The trial spring T(xi_0) + du_t of a contact with normal n (from j to i), relative
+// contact-point displacement du since the step started, projected onto the cone.
+template <int D>
+inline TangentialForce<D> tangential_force(const Vec<D>& xi0, const Vec<D>& du, const Vec<D>& n,
+                                           double kt, double mu, double fn) {
+  TangentialForce<D> t;
+  t.spring = transport_spring(xi0, n) + (du - du.dot(n) * n);
+  t.trial_length = t.spring.norm();
+  t.sliding = project_onto_coulomb_cone(t.spring, kt, mu, fn);
+  t.force = -kt * t.spring;
+  return t;
+}
+
+// The minimisers' potential of one tangential spring: k_t |xi|^2 / 2 inside the cone and,
+// once it slides, continued linearly in |xi_trial| with slope mu f_n, so that its gradient
+// in xi_trial (f_n and n fixed) is minus the projected force.
+inline double spring_potential(double kt, double trial_length, double limit, bool sliding) {
+  if (!sliding) return 0.5 * kt * trial_length * trial_length;
+  return limit * trial_length - 0.5 * limit * limit / kt;
+}
 
 }  // namespace loosepack

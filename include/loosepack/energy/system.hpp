@@ -1,7 +1,10 @@
 #pragma once
 // Forces, energy and virial pressure of a packing from one pass over a Verlet list. The
 // system is a minimise::Problem: its coordinates are the particle positions, flat, D per
-// particle (unwrapped: the list carries the periodic images).
+// particle (unwrapped: the list carries the periodic images). With a spring model they are
+// followed by the arc-length rotations q_i = R_i theta_i of every particle, and the
+// generalised forces by tau_i / R_i (DESIGN.md section 2).
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -31,7 +34,30 @@ struct Contact {
   double distance;
   double overlap;
   double normal_force;
+  // Zero without a spring model.
+  Vec<D> tangential_force = Vec<D>::Zero();  // on i
+  Vec<D> spring = Vec<D>::Zero();            // the spring that would be committed at x
+  bool sliding = false;                      // projected onto the Coulomb cone at x
 };
+
+// The contact state a spring model carries, in the internal order.
+template <int D>
+struct SpringState {
+  struct Committed {
+    int a, b;  // internal indices, a < b
+    Vec<D> xi;  // spring of a against b
+  };
+  double mu = 0.0;
+  double kt = 0.0;
+  std::vector<Vec<D>> reference;  // positions at the start of the strain step
+  std::vector<Committed> committed;  // sorted by (a, b)
+  std::vector<int> slot;             // per list pair (ordered_pairs order): committed index or -1
+  std::vector<double> rotation;      // q of the last evaluation, rotation_dofs<D> per particle
+  std::vector<double> torque;        // tau / R, zero between evaluations
+  int sliding_contacts = 0;          // at the last evaluation
+  double elastic_energy = 0.0;       // normal + k_t |xi|^2 / 2 with projected springs
+};
+struct NoSpringState {};
 
 template <int D, class Tangential = NoTangential>
 class System {
@@ -46,15 +72,22 @@ class System {
   static constexpr double default_inner_skin = 0.05;
 
   // Takes box, diameters and constants from the packing (positions are passed per call).
+  // With a spring model the packing's positions are the reference of the strain step
+  // (displacements and rotations are measured from them) and its springs are the
+  // committed ones.
   explicit System(const Packing<D>& packing, double skin = default_skin,
                   double inner_skin = default_inner_skin);
 
-  Eigen::Index size() const { return static_cast<Eigen::Index>(D) * particles_; }
+  static constexpr bool frictional_model = Tangential::has_springs;
+  static constexpr int rotation_block = Tangential::has_rotations ? rotation_dofs<D> : 0;
+  Eigen::Index size() const { return static_cast<Eigen::Index>(D + rotation_block) * particles_; }
   int particles() const { return particles_; }
   const Box<D>& box() const { return box_; }
   const std::vector<double>& radii() const { return radii_; }
 
-  // Energy at x; writes the force on every particle into force.
+  // Energy at x; writes the force on every particle into force (then tau / R with a
+  // spring model). With springs the energy returned is the minimisers' potential (see
+  // spring_potential); totals().energy is the elastic energy with projected springs.
   double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force);
   double max_block_norm(const Eigen::VectorXd& v) const;
   double force_scale() const { return totals_.mean_normal_force; }
@@ -62,15 +95,28 @@ class System {
 
   // Every contact (overlap > 0) at x, ordered by (i, j).
   std::vector<Contact<D>> contacts(const Eigen::VectorXd& x);
+  // Contacts sliding at the last evaluation (0 without springs).
+  int sliding_contacts() const;
+  double mu() const { return mu_; }
 
-  // Coordinates of a packing's positions, and positions written back (wrapped) into it.
+  // Coordinates of a packing's positions (then zero rotations with a spring model), and
+  // positions written back (wrapped) into it.
   static Eigen::VectorXd coordinates_of(const Packing<D>& packing);
   void store_positions(const Eigen::VectorXd& x, Packing<D>& packing) const;
+  // The end of a strain step: positions stored, and with a spring model the springs of
+  // the contacts at x committed (projected; contacts that opened are dropped).
+  void store_state(const Eigen::VectorXd& x, Packing<D>& packing);
 
   // Energy changes measured precisely from x_ref on (minimise::AnchoredEnergy), for
-  // line searches that compare energies near a minimum.
-  void set_energy_anchor(const Eigen::VectorXd& x_ref);
-  void clear_energy_anchor() { anchored_ = false; }
+  // line searches that compare energies near a minimum. Frictional forces have no
+  // potential, so a spring model offers none.
+  void set_energy_anchor(const Eigen::VectorXd& x_ref)
+    requires(!Tangential::has_springs);
+  void clear_energy_anchor()
+    requires(!Tangential::has_springs)
+  {
+    anchored_ = false;
+  }
   // E(x) - E(x_ref) of the last evaluation (0 without an anchor).
   double energy_change() const { return energy_change_; }
 
@@ -84,6 +130,11 @@ class System {
   // Copies x into the internal order; reselects the candidates or rebuilds the list as needed.
   void refresh(const Eigen::VectorXd& x);
   void gather_internal_x();
+  double evaluate_frictional(const Eigen::VectorXd& x, Eigen::VectorXd& force);
+  TangentialForce<D> contact_tangential(int index, int a, int b, const Vec<D>& n, double fn) const
+    requires(Tangential::has_springs);
+  // Points every list pair at its committed spring; after each list build.
+  void map_springs();
   // Inlined into each caller so that the visitor's running sums stay in registers.
   template <class Visit>
   [[gnu::always_inline]] inline void for_each_contact(const Eigen::VectorXd& x, Visit&& visit);
@@ -91,6 +142,7 @@ class System {
   Box<D> box_;
   std::vector<double> radii_;
   HarmonicNormal normal_;
+  double mu_ = 0.0;
   int particles_ = 0;
   double skin_ = default_skin;
   double inner_skin_ = default_inner_skin;
@@ -113,6 +165,8 @@ class System {
   double energy_change_ = 0.0;
   std::vector<double> internal_radii_;
   Eigen::VectorXd internal_x_;
+  [[no_unique_address]] std::conditional_t<Tangential::has_springs, SpringState<D>, NoSpringState>
+      springs_;
 };
 
 }  // namespace loosepack

@@ -27,6 +27,9 @@ struct DecompressionConfig {
   minimise::Method method = minimise::Method::Fire;
   double kt_ratio = 1.0;
   std::string prep = "frictionless";  // friction during the compression: frictionless, frictional
+  // The frictional compression starts prep_range below phi_init, in steps of prep_step.
+  double prep_range = 0.15;
+  double prep_step = 5e-3;
   std::string history = "static";     // contact history: static, reset=K, none
   double resolution = 1e-6;       // smallest decompression step in phi
   double first_step = 1e-3;       // first decompression step
@@ -36,10 +39,17 @@ struct DecompressionConfig {
   double fit_pressure_max = 1e-4; // fit window of the jamming-point fits (k_n / d^(D-2))
   int max_trials = 100000;        // minimisations after the preparation, a guard only
   minimise::Options minimiser;
+  // Runs the spring model even at mu = 0 (where it must agree with the frictionless one);
+  // for tests of that code path, not saved in checkpoints.
+  bool spring_model_at_zero_mu = false;
 
   // True when every field is in range; otherwise names the first bad one in *why.
   bool is_valid(std::string* why) const;
 };
+
+// Steps between resets of every spring: 0 for static history (never), 1 for none (every
+// step starts from zero springs), K for reset=K. The history string must be valid.
+int history_reset_interval(const std::string& history);
 
 // One accepted (jammed) state, as written to trace.csv. iterations, force_evals and seconds
 // are those of the minimisation that produced the state.
@@ -99,10 +109,15 @@ struct DecompressionHooks {
   std::function<void(const DecompressionProgress<D>&, const TrialReport&)> after_step;
 };
 
+// Called after each step of a frictional compression with the state reached, the force
+// evaluations of the step and those of the preparation so far.
+using CompressionCallback = std::function<void(const PackingMeasures&, long, long)>;
+
 // The relaxed random start at phi_init: the first accepted state. Throws RunError if the
 // minimisation does not converge or the state is not jammed.
 template <int D>
-DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config);
+DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config,
+                                               const CompressionCallback& on_step = {});
 
 // Continues from progress until the step falls below the resolution.
 template <int D>

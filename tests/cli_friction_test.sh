@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# End-to-end checks of frictional runs: contact-level output, force histograms, the
+# summary's mobilisation figures, minimise on a frictional state, and a killed frictional
+# run resumed exactly.
+# Usage: cli_friction_test.sh LOOSEPACK_BINARY
+set -uo pipefail
+bin=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+pass() { passes=$((passes + 1)); }
+fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
+check() { if eval "$1"; then pass; else fail "$2"; fi; }
+
+"$bin" decompress --dim 2 --n 64 --mu 1 --seed 2 --out "$work/bad" --kt-ratio -1 2>"$work/err"
+check '[ $? -eq 2 ] && grep -q "kt-ratio" "$work/err"' "negative --kt-ratio not refused by name"
+
+run="$work/run"
+"$bin" decompress --dim 2 --n 64 --mu 0.5 --seed 3 --history reset=3 --out "$run" --quiet
+code=$?
+check '[ $code -eq 0 ]' "frictional decompression exited $code"
+for f in summary.json trace.csv jammed.json checkpoint.json force_fn.csv force_ft.csv zeta.csv; do
+  check '[ -s "$run/$f" ]' "frictional run did not write $f"
+done
+for f in force_fn.csv force_ft.csv zeta.csv; do
+  check '[ "$(head -n1 "$run/$f")" = "bin_low,bin_high,count,density" ]' "$f header"
+done
+python3 - "$run" <<'PY' 2>"$work/py" && pass || fail "frictional outputs: $(cat "$work/py")"
+import json, sys
+run = sys.argv[1]
+s = json.load(open(f"{run}/summary.json"))
+j = json.load(open(f"{run}/jammed.json"))
+m = s["last_jammed"]
+for key in ("sliding_fraction", "mean_zeta", "mobilised_contacts"):
+    assert key in m, key
+assert "2 contacts" in s["rattler_rule"], s["rattler_rule"]
+assert s["history"] == "reset=3"
+contacts = j["contacts"]
+assert contacts, "no contacts"
+sliding = 0
+for c in contacts:
+    for key in ("fn", "ft", "spring", "sliding"):
+        assert key in c, key
+    ft = sum(v * v for v in c["ft"]) ** 0.5
+    assert ft <= j["mu"] * c["fn"] * (1 + 1e-12), ("Coulomb", c)
+    sliding += c["sliding"]
+zeta_counts = [int(l.split(",")[2]) for l in open(f"{run}/zeta.csv").read().splitlines()[1:]]
+assert sum(zeta_counts) > 0
+PY
+
+# minimise accepts a frictional state and keeps it balanced.
+"$bin" minimise "$run/jammed.json" --out "$work/re.json" --report "$work/re_report.json" --quiet
+check '[ $? -eq 0 ] && grep -q "\"converged\": true" "$work/re_report.json"' "minimise of a frictional state"
+
+# Kill a frictional run mid-way, resume it, compare with the uninterrupted run.
+full="$work/full"
+"$bin" decompress --dim 2 --n 64 --mu 0.5 --seed 4 --out "$full" --quiet
+killed="$work/killed"
+"$bin" decompress --dim 2 --n 64 --mu 0.5 --seed 4 --out "$killed" --quiet &
+pid=$!
+for _ in $(seq 1 400); do
+  [ -f "$killed/trace.csv" ] && [ "$(wc -l <"$killed/trace.csv")" -ge 4 ] && break
+  sleep 0.01
+done
+kill -9 "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+"$bin" decompress --resume "$killed" --quiet
+check '[ $? -eq 0 ]' "resume of a killed frictional run failed"
+cut -d, -f1-11 "$full/trace.csv" >"$work/t1"
+cut -d, -f1-11 "$killed/trace.csv" >"$work/t2"
+check 'cmp -s "$work/t1" "$work/t2"' "resumed frictional trace differs from the uninterrupted one"
+check 'cmp -s "$full/jammed.json" "$killed/jammed.json"' "resumed frictional jammed.json differs"
+
+echo "cli_friction_test: $passes passed, $failures failed"
+[ "$failures" -eq 0 ]

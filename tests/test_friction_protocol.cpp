@@ -1,0 +1,152 @@
+// Frictional decompressions: every accepted state balances forces and torques and obeys
+// Coulomb; mu = 0 through the spring model matches the frictionless model; history and
+// preparation variants; checkpoints carry the springs.
+#include <algorithm>
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include "loosepack/analysis/rattlers.hpp"
+#include "loosepack/energy/system.hpp"
+#include "loosepack/protocol/checkpoint.hpp"
+#include "loosepack/protocol/decompression.hpp"
+
+namespace loosepack {
+namespace {
+
+template <int D>
+DecompressionConfig small_config(double mu, std::uint64_t seed) {
+  DecompressionConfig c;
+  c.dim = D;
+  c.n = 64;
+  c.mu = mu;
+  c.seed = seed;
+  c.phi_init = default_phi_init(D);
+  // Frictional relaxations in 3D are slow to converge (soft modes of particles held by two
+  // or three contacts): a coarser resolution keeps the fast suite fast.
+  c.resolution = D == 2 ? 1e-5 : 1e-4;
+  return c;
+}
+
+// Force and torque balance of every non-rattler, and the Coulomb bound of every contact, at
+// a committed state (rotations zero, springs as committed).
+template <int D>
+void check_frictional_state(const Packing<D>& p, const minimise::Options& o) {
+  System<D, SpringTangential> system(p);
+  const Eigen::VectorXd x = System<D, SpringTangential>::coordinates_of(p);
+  Eigen::VectorXd f;
+  system.evaluate(x, f);
+  const auto contacts = system.contacts(x);
+  std::vector<std::pair<int, int>> pairs;
+  for (const auto& c : contacts) {
+    pairs.emplace_back(c.i, c.j);
+    CHECK(c.tangential_force.norm() <= p.mu * c.normal_force * (1.0 + 1e-12));
+  }
+  const auto coordination = find_rattlers(p.size(), pairs, rattler_min_contacts(D, true));
+  const double bound = std::max(o.tol * system.force_scale(), o.abs_tol);
+  constexpr int R = rotation_dofs<D>;
+  double worst_force = 0.0, worst_torque = 0.0;
+  for (int i = 0; i < p.size(); ++i) {
+    if (coordination.rattler[static_cast<std::size_t>(i)]) continue;
+    worst_force = std::max(worst_force, f.template segment<D>(D * i).norm());
+    worst_torque = std::max(worst_torque, f.template segment<R>(D * p.size() + R * i).norm());
+  }
+  CHECK(worst_force <= bound);
+  CHECK(worst_torque <= bound);
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE_SIG("every accepted frictional state balances forces and torques and obeys "
+                       "Coulomb",
+                       "[friction][protocol]", ((int D), D), 2, 3) {
+  for (const char* prep : {"frictionless", "frictional"}) {
+    auto config = small_config<D>(0.5, 3);
+    config.prep = prep;
+    INFO("prep " << prep);
+    auto progress = prepare_decompression<D>(config);
+    int accepted = 0;
+    DecompressionHooks<D> hooks;
+    hooks.after_step = [&](const DecompressionProgress<D>& p, const TrialReport& trial) {
+      if (trial.outcome != TrialOutcome::Accepted) return;
+      ++accepted;
+      check_frictional_state(p.jammed, config.minimiser);
+    };
+    check_frictional_state(progress.jammed, config.minimiser);
+    continue_decompression<D>(config, progress, hooks);
+    CHECK(accepted >= 3);
+    const auto result = decompression_result(config, progress);
+    CHECK(result.fit.ok);
+    // The springs of the last state are those of its contacts.
+    CHECK_FALSE(progress.jammed.springs.empty());
+  }
+}
+
+TEMPLATE_TEST_CASE_SIG("mu = 0 through the spring model gives the frictionless jamming point",
+                       "[friction][protocol]", ((int D), D), 2, 3) {
+  auto frictionless = small_config<D>(0.0, 2);
+  auto spring = frictionless;
+  spring.spring_model_at_zero_mu = true;
+  auto a = prepare_decompression<D>(frictionless);
+  auto b = prepare_decompression<D>(spring);
+  continue_decompression<D>(frictionless, a, {});
+  continue_decompression<D>(spring, b, {});
+  const auto ra = decompression_result(frictionless, a);
+  const auto rb = decompression_result(spring, b);
+  REQUIRE(ra.fit.ok);
+  REQUIRE(rb.fit.ok);
+  CHECK(std::abs(ra.fit.phi_c - rb.fit.phi_c) <= 1e-4);
+  CHECK(rb.last_jammed.sliding_fraction == 0.0);
+}
+
+TEST_CASE("history variants reset the springs at their interval", "[friction][protocol]") {
+  CHECK(history_reset_interval("static") == 0);
+  CHECK(history_reset_interval("none") == 1);
+  CHECK(history_reset_interval("reset=7") == 7);
+  std::string why;
+  for (const char* bad : {"reset=0", "reset=", "reset=x", "reset=-2", "forever"}) {
+    DecompressionConfig c;
+    c.history = bad;
+    CHECK_FALSE(c.is_valid(&why));
+    CHECK(why.find("history") != std::string::npos);
+  }
+  DecompressionConfig c;
+  c.mu = -0.1;
+  CHECK_FALSE(c.is_valid(&why));
+  CHECK(why.find("mu") != std::string::npos);
+
+  // The same start decompressed with history kept, reset every 2 steps and none: the
+  // springs carried into each step differ, and so do the states reached.
+  std::vector<double> last_phi;
+  for (const char* history : {"static", "reset=2", "none"}) {
+    auto config = small_config<2>(1.0, 5);
+    config.history = history;
+    auto progress = prepare_decompression<2>(config);
+    continue_decompression<2>(config, progress, {});
+    REQUIRE(progress.trace.size() >= 3);
+    last_phi.push_back(progress.trace.back().measures.phi);
+  }
+  CHECK(last_phi[0] != last_phi[2]);
+}
+
+TEST_CASE("a frictional checkpoint restores the springs bit for bit", "[friction][protocol]") {
+  auto config = small_config<2>(0.3, 4);
+  auto progress = prepare_decompression<2>(config);
+  int steps = 0;
+  DecompressionHooks<2> hooks;
+  hooks.after_step = [&](const DecompressionProgress<2>& p, const TrialReport& trial) {
+    if (trial.outcome != TrialOutcome::Accepted || ++steps != 3) return;
+    const auto restored = progress_from_checkpoint<2>(checkpoint_json(config, p), "test");
+    REQUIRE(restored.jammed.springs.size() == p.jammed.springs.size());
+    for (std::size_t k = 0; k < p.jammed.springs.size(); ++k) {
+      CHECK(restored.jammed.springs[k].i == p.jammed.springs[k].i);
+      CHECK(restored.jammed.springs[k].j == p.jammed.springs[k].j);
+      CHECK((restored.jammed.springs[k].spring - p.jammed.springs[k].spring).norm() == 0.0);
+    }
+    CHECK(restored.jammed.positions == p.jammed.positions);
+  };
+  continue_decompression<2>(config, progress, hooks);
+  CHECK(steps >= 3);
+}
+
+}  // namespace loosepack
