@@ -118,5 +118,11 @@ printf '{"format": "loosepack-state/1", "dim": 2, "box": [10, 10], "mu": 0, "dia
 expect 2 "do not overlap" -- analyse "$work/listed.json"
 expect 2 "zero-tol" -- analyse "$run/jammed.json" --zero-tol -1
 
+# A frictional triangle of pressed discs: no rattlers with friction, one floppy mode.
+printf '{"format": "loosepack-state/1", "dim": 2, "box": [10, 10], "mu": 0.5, "diameters": [1, 1, 1], "positions": [[5.5196152422706632, 5], [4.7401923788646684, 5.45], [4.7401923788646684, 4.55]]}' >"$work/triangle.json"
+expect 0 "" -- analyse "$work/triangle.json" --json "$work/triangle-rigidity.json"
+grep -q '"floppy_modes": 1,' "$work/triangle-rigidity.json" && pass || fail "frictional triangle: floppy modes"
+grep -q '"constraints": 6,' "$work/triangle-rigidity.json" && pass || fail "frictional triangle: constraints"
+
 echo "$passes passed, $failures failed"
 [ "$failures" -eq 0 ]
