@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 # libopenblas0-pthread becomes the system BLAS (Debian alternatives): SuiteSparse's
 # supernodal factorisations with the reference BLAS make `loosepack analyse` 8x slower.
-packages=(build-essential cmake libeigen3-dev libnlopt-cxx-dev libsuitesparse-dev catch2
+packages=(build-essential python3 cmake libeigen3-dev libnlopt-cxx-dev libsuitesparse-dev catch2
           libcli11-dev nlohmann-json3-dev libfmt-dev libbenchmark-dev libspectra-dev
           libopenblas0-pthread)
 missing=()

@@ -239,6 +239,34 @@ TEMPLATE_TEST_CASE_SIG("a sliding contact's force stays on the Coulomb cone alon
   CHECK(system.sliding_contacts() == 1);
 }
 
+TEMPLATE_TEST_CASE_SIG("a contact that forms within a step carries no tangential force until "
+                       "the step is committed, then starts from a zero spring",
+                       "[friction]", ((int D), D), 2, 3) {
+  Packing<D> p = pressed_pair<D>(-0.01, 1.0);  // a gap of 0.01 at the start of the step
+  Friction<D> system(p);
+  Eigen::VectorXd x = Friction<D>::coordinates_of(p);
+  x[position_of<D>(0)] -= 0.03;  // closes the gap: overlap 0.02
+  x[position_of<D>(0) + 1] += 0.005;
+  Eigen::VectorXd f;
+  system.evaluate(x, f);
+  auto c = system.contacts(x);
+  REQUIRE(c.size() == 1);
+  CHECK(c[0].tangential_force.norm() == 0.0);
+  CHECK(c[0].spring.norm() == 0.0);
+  CHECK_FALSE(c[0].sliding);
+  system.store_state(x, p);
+  REQUIRE(p.springs.size() == 1);
+  CHECK(p.springs[0].spring.norm() == 0.0);
+  // The next step shears it from zero.
+  Friction<D> next(p);
+  Eigen::VectorXd y = Friction<D>::coordinates_of(p);
+  y[position_of<D>(0) + 1] += 1e-4;
+  next.evaluate(y, f);
+  c = next.contacts(y);
+  REQUIRE(c.size() == 1);
+  CHECK(c[0].tangential_force.norm() == Approx(p.kt * 1e-4).epsilon(1e-3));
+}
+
 TEST_CASE("frictionless systems carry no rotations and no spring state", "[friction]") {
   STATIC_REQUIRE(System<3>::rotation_block == 0);
   STATIC_REQUIRE(System<3, SpringTangential>::rotation_block == 3);

@@ -231,6 +231,15 @@ Command add_decompress(CLI::App& app) {
         throw InputError(fmt::format("--minimiser must be fire, cg or lbfgs, got '{}'", a.minimiser));
       config.method = *method;
       if (sub->count("--phi-init") == 0) config.phi_init = default_phi_init(config.dim);
+      // CG and L-BFGS search along an energy; frictional forces are not its gradient
+      // (sliding contacts, springs carried between tangent planes), and their line searches
+      // fail on frictional packings within a few dozen iterations.
+      if (config.mu > 0.0 && config.method != minimise::Method::Fire)
+        throw InputError(fmt::format(
+            "--minimiser {} with --mu {}: frictional forces are not the gradient of an energy, "
+            "so its line search fails on them; use --minimiser fire (loosepack minimise runs it "
+            "on a frictional state and reports the failure)",
+            a.minimiser, config.mu));
       std::string why;
       if (!config.is_valid(&why)) throw InputError(why);
       if (a.out.empty()) {
