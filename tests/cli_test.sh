@@ -77,6 +77,7 @@ header=$(head -n1 "$run/trace.csv")
 for key in dim n mu seed phi_c z_c phi_c_err z_c_err steps force_evaluations wall_seconds converged last_jammed; do
   grep -q "\"$key\"" "$run/summary.json" && pass || fail "summary.json lacks $key"
 done
+grep -q '"verdict": "isostatic"' "$run/summary.json" && pass || fail "summary.json rigidity verdict is not isostatic"
 expect 2 "already holds a run" -- decompress --dim 2 --n 64 --out "$run"
 expect 2 "do not pass --n" -- decompress --resume "$run" --n 10
 expect 0 "" -- decompress --resume "$run" --quiet

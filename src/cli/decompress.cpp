@@ -17,6 +17,7 @@
 #include "loosepack/io/packing_output.hpp"
 #include "loosepack/io/state_json.hpp"
 #include "loosepack/protocol/checkpoint.hpp"
+#include "loosepack/rigidity/analyse.hpp"
 #include "run_folder.hpp"
 
 namespace loosepack::cli {
@@ -167,7 +168,14 @@ int run(const DecompressArgs& args, const DecompressionConfig& config, const fs:
   const auto result = decompression_result(config, progress);
   for (const auto& [name, csv] : force_distribution_csvs(progress.jammed))
     write_file_atomically(dir / name, csv);
-  write_file_atomically(dir / "summary.json", summary_json(config, result).dump(2) + "\n");
+  nlohmann::json summary = summary_json(config, result);
+  // The rigidity of the last jammed state (DESIGN.md section 5), as `loosepack analyse`.
+  try {
+    summary["rigidity"] = rigidity::to_json(rigidity::analyse_rigidity(progress.jammed));
+  } catch (const InputError& e) {
+    summary["rigidity"] = {{"error", e.what()}};
+  }
+  write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
   fmt::print("phi_c = {:.6f} +- {:.1e}\nz_c   = {:.4f} +- {:.1e}\n", result.fit.phi_c,
              result.fit.phi_c_err, result.fit.z_c, result.fit.z_c_err);
   fmt::print("results in {}\n", dir.string());

@@ -19,7 +19,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Options, tol, abs_tol, max_force_evals, stall
 }  // namespace minimise
 
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DecompressionConfig, dim, n, mu, seed, phi_init, method, kt_ratio, prep,
-                                   prep_range, prep_step, history,
+                                   prep_range, prep_step, prep_max_evals, history,
                                    resolution, first_step, max_step, step_fraction, unjammed_energy,
                                    fit_pressure_max, max_trials, minimiser)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PackingMeasures, phi, pressure, energy_per_particle, z, contacts,

@@ -45,6 +45,8 @@ bool DecompressionConfig::is_valid(std::string* why) const {
     return fail(fmt::format("prep range must lie in (0, phi-init), got {}", prep_range));
   if (!(prep_step >= resolution && prep_step <= prep_range))
     return fail(fmt::format("prep step must lie in [resolution, prep range], got {}", prep_step));
+  if (prep_max_evals < 1)
+    return fail(fmt::format("prep max evals must be >= 1, got {}", prep_max_evals));
   if (!(step_fraction > 0.0 && step_fraction <= 1.0))
     return fail(fmt::format("step fraction must lie in (0, 1], got {}", step_fraction));
   if (!(unjammed_energy > 0.0 && std::isfinite(unjammed_energy)))
@@ -126,9 +128,12 @@ double next_step(const DecompressionConfig& config, const std::vector<TraceRow>&
 
 namespace {
 
-// The frictional preparation: friction on during a quasi-static compression, in steps of
-// prep_step from a relaxed random start prep_range below phi_init, each step relaxed and
-// its springs committed. A step that does not converge is retried at half the size.
+// The frictional preparation: friction on during a compression in steps of prep_step from
+// a relaxed random start prep_range below phi_init, each step relaxed and its springs
+// committed. The intermediate relaxations get at most prep_max_evals evaluations each: a
+// compression at a finite rate, since near the frictional jamming point FIRE needs
+// 1e5-1e6 evaluations per step to balance to 1e-9 and those states are a path, not a
+// result. The state at phi_init is relaxed to the full tolerance.
 template <int D>
 Relaxation<D> compress_with_friction(const DecompressionConfig& config, Packing<D> start,
                                      long& force_evals, double& seconds,
@@ -138,21 +143,22 @@ Relaxation<D> compress_with_friction(const DecompressionConfig& config, Packing<
   Relaxation<D> r = relax(std::move(start), config, false);
   force_evals += r.summary.force_evals;
   seconds += r.seconds;
-  double step = config.prep_step;
-  while (packing_fraction(r.packing) < config.phi_init * (1.0 - 1e-15)) {
+  DecompressionConfig intermediate = config;
+  intermediate.minimiser.max_force_evals = config.prep_max_evals;
+  intermediate.minimiser.stall_window = std::min(config.minimiser.stall_window, config.prep_max_evals);
+  for (bool last = false; !last;) {
     Packing<D> trial = r.packing;
-    const double phi = std::min(packing_fraction(trial) + step, config.phi_init);
+    double phi = packing_fraction(trial) + config.prep_step;
+    // The last step lands on phi_init exactly, however the steps rounded.
+    last = phi > config.phi_init - 0.5 * config.prep_step;
+    if (last) phi = config.phi_init;
     scale_to_packing_fraction(trial, phi);
-    Relaxation<D> next = relax(std::move(trial), config, true);
+    Relaxation<D> next = relax(std::move(trial), last ? config : intermediate, true);
     force_evals += next.summary.force_evals;
     seconds += next.seconds;
-    if (!next.unjammed && !next.summary.converged()) {
-      step *= 0.5;
-      if (step < config.resolution)
-        throw RunError(fmt::format("the frictional compression did not converge at phi = {}: {}",
-                                   phi, next.summary.brief_report()));
-      continue;
-    }
+    if (next.summary.termination == minimise::Termination::Diverged)
+      throw RunError(fmt::format("the frictional compression diverged at phi = {}: {}", phi,
+                                 next.summary.brief_report()));
     r = std::move(next);
     if (on_step) on_step(r.measures, r.summary.force_evals, force_evals);
   }

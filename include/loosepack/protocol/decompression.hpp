@@ -30,6 +30,7 @@ struct DecompressionConfig {
   // The frictional compression starts prep_range below phi_init, in steps of prep_step.
   double prep_range = 0.15;
   double prep_step = 5e-3;
+  long prep_max_evals = 20'000;  // per intermediate relaxation of the frictional compression
   std::string history = "static";     // contact history: static, reset=K, none
   double resolution = 1e-6;       // smallest decompression step in phi
   double first_step = 1e-3;       // first decompression step
