@@ -224,16 +224,20 @@ void continue_decompression(const DecompressionConfig& config, DecompressionProg
     progress.force_evals += r.summary.force_evals;
     progress.wall_seconds += r.seconds;
     if (r.unjammed || !r.summary.converged()) {
-      // Keep the last jammed state; try half the step from there.
+      // Keep the last jammed state; try half the step from there. Only an unjamming caps
+      // later steps: a relaxation that stalled says nothing about the distance to phi_c
+      // (frictional ones stall at any pressure).
       (r.unjammed ? progress.unjammed_trials : progress.unconverged_trials) += 1;
       progress.step_size *= 0.5;
-      progress.step_ceiling = progress.step_size;
+      if (r.unjammed) progress.step_ceiling = progress.step_size;
       progress.bracketed = r.unjammed && progress.step_size < config.resolution;
       report(r.unjammed ? TrialOutcome::Unjammed : TrialOutcome::Unconverged, phi_trial, r.summary);
       continue;
     }
     progress.trace.push_back(row_of(static_cast<int>(progress.trace.size()), r));
     progress.jammed = std::move(r.packing);
+    // (Checkpoints of earlier versions lowered the ceiling on stalls too.)
+    if (progress.unjammed_trials == 0) progress.step_ceiling = config.max_step;
     progress.step_size = next_step(config, progress.trace, progress.step_size, progress.step_ceiling);
     report(TrialOutcome::Accepted, phi_trial, r.summary);
   }
