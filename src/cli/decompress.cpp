@@ -234,8 +234,10 @@ Command add_decompress(CLI::App& app) {
       }
       ensure_writable_folder(dir);
     } else {
+      using minimise::Method;
       const auto method = minimise::parse_method(a.minimiser);
-      if (!method)
+      // The protocol's relaxers; other methods (polishers, benchmark variants) are not.
+      if (!method || (*method != Method::Fire && *method != Method::Cg && *method != Method::Lbfgs))
         throw InputError(fmt::format("--minimiser must be fire, cg or lbfgs, got '{}'", a.minimiser));
       config.method = *method;
       if (sub->count("--phi-init") == 0) config.phi_init = default_phi_init(config.dim);
