@@ -36,6 +36,11 @@ add_library(loosepack_core
   src/analysis/contact_statistics.cpp
   src/analysis/force_distributions.cpp
   src/minimise/minimisers.cpp
+  src/minimise/newton.cpp
+  src/bench/scene.cpp
+  src/bench/run.cpp
+  src/bench/suite.cpp
+  src/bench/csv.cpp
   src/io/state_json.cpp
   src/io/xyz.cpp
   src/protocol/decompression.cpp
@@ -60,9 +65,12 @@ add_executable(loosepack
   src/cli/minimise.cpp
   src/cli/export.cpp
   src/cli/analyse.cpp
+  src/cli/bench.cpp
   src/cli/run_folder.cpp
 )
 target_link_libraries(loosepack PRIVATE loosepack_core CLI11::CLI11)
+target_compile_definitions(loosepack PRIVATE LOOSEPACK_SCENES_DIR="${PROJECT_SOURCE_DIR}/data/scenes"
+  LOOSEPACK_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/benchmarks/plot_bench.py")
 
 if(LOOSEPACK_BUILD_TESTS)
   enable_testing()

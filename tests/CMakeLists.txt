@@ -17,6 +17,8 @@ add_executable(loosepack_tests
   test_rigidity_frictional.cpp
   test_friction.cpp
   test_friction_protocol.cpp
+  test_bench_newton.cpp
+  test_bench_suite.cpp
 )
 target_link_libraries(loosepack_tests PRIVATE loosepack_core Catch2::Catch2)
 target_compile_definitions(loosepack_tests PRIVATE LOOSEPACK_SCENES_DIR="${PROJECT_SOURCE_DIR}/data/scenes"
@@ -31,3 +33,6 @@ set_tests_properties(cli PROPERTIES LABELS fast TIMEOUT 600)
 
 add_test(NAME cli_friction COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_friction_test.sh $<TARGET_FILE:loosepack>)
 set_tests_properties(cli_friction PROPERTIES LABELS fast TIMEOUT 600)
+
+add_test(NAME cli_bench COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bench_test.sh $<TARGET_FILE:loosepack>)
+set_tests_properties(cli_bench PROPERTIES LABELS fast TIMEOUT 600)

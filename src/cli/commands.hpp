@@ -17,5 +17,6 @@ Command add_decompress(CLI::App& app);
 Command add_minimise(CLI::App& app);
 Command add_export(CLI::App& app);
 Command add_analyse(CLI::App& app);
+Command add_bench(CLI::App& app);
 
 }  // namespace loosepack::cli

@@ -13,6 +13,8 @@ std::optional<Method> parse_method(std::string_view name) {
   if (name == "fire") return Method::Fire;
   if (name == "cg") return Method::Cg;
   if (name == "lbfgs") return Method::Lbfgs;
+  if (name == "fire2006") return Method::Fire2006;
+  if (name == "newton") return Method::Newton;
   return std::nullopt;
 }
 
@@ -21,6 +23,8 @@ std::string_view to_string(Method m) {
     case Method::Fire: return "fire";
     case Method::Cg: return "cg";
     case Method::Lbfgs: return "lbfgs";
+    case Method::Fire2006: return "fire2006";
+    case Method::Newton: return "newton";
   }
   return "unknown";
 }
@@ -91,7 +95,23 @@ bool Options::is_valid(std::string* why) const {
 
   c.require(lbfgs_memory >= 1, "lbfgs_memory", ">= 1", lbfgs_memory);
   c.require(lbfgs_max_restarts >= 0, "lbfgs_max_restarts", ">= 0", lbfgs_max_restarts);
+  c.require(newton_shift > 0.0 && newton_shift < 1.0, "newton_shift", "in (0, 1)", newton_shift);
+  c.require(newton_max_backtracks >= 0, "newton_max_backtracks", ">= 0", newton_max_backtracks);
+  c.require(newton_stall_steps >= 1, "newton_stall_steps", ">= 1", newton_stall_steps);
   return c.ok;
+}
+
+Options fire_2006(Options o) {
+  o.fire_n_delay = 5;
+  o.fire_alpha0 = 0.1;
+  o.fire_f_alpha = 0.99;
+  o.fire_f_inc = 1.1;
+  o.fire_f_dec = 0.5;
+  o.fire_dt_max_factor = 10.0;
+  o.fire_dt_min_factor = 1e-6;  // the 2006 FIRE has no lower bound on dt
+  o.fire_initial_delay = false;
+  o.fire_half_step_back = false;
+  return o;
 }
 
 std::string Summary::brief_report() const {

@@ -60,7 +60,7 @@ Summary fire(P& problem, Eigen::VectorXd& x, const Options& o, const Callback& c
         alpha = o.fire_alpha0;
       }
       // Half the last move back: the state has just overshot the valley floor.
-      x.noalias() -= 0.5 * dx;
+      if (o.fire_half_step_back) x.noalias() -= 0.5 * dx;
       v.setZero();
     }
 

@@ -1,16 +1,30 @@
 #pragma once
-// One entry point for the three minimisers, chosen at run time.
+// One entry point for the minimisers, chosen at run time.
 #include <stdexcept>
+#include <type_traits>
 
 #include <Eigen/Core>
 
+#include "loosepack/core/errors.hpp"
 #include "loosepack/minimise/cg.hpp"
 #include "loosepack/minimise/fire.hpp"
 #include "loosepack/minimise/lbfgs_nlopt.hpp"
+#include "loosepack/minimise/newton.hpp"
 #include "loosepack/minimise/options.hpp"
 
 namespace loosepack::minimise {
 
+namespace detail {
+template <class P>
+struct FrictionlessSystem : std::false_type {};
+template <int D>
+struct FrictionlessSystem<System<D, NoTangential>> : std::true_type {
+  static constexpr int dim = D;
+};
+}  // namespace detail
+
+// Newton needs the Hessian of a frictionless system: on any other problem it throws
+// InputError.
 template <Problem P>
 Summary minimise(Method method, P& problem, Eigen::VectorXd& x, const Options& o,
                  const Callback& cb = {}) {
@@ -18,6 +32,16 @@ Summary minimise(Method method, P& problem, Eigen::VectorXd& x, const Options& o
     case Method::Fire: return fire(problem, x, o, cb);
     case Method::Cg: return cg(problem, x, o, cb);
     case Method::Lbfgs: return lbfgs(problem, x, o, cb);
+    case Method::Fire2006: {
+      Summary s = fire(problem, x, fire_2006(o), cb);
+      s.method = Method::Fire2006;
+      return s;
+    }
+    case Method::Newton:
+      if constexpr (detail::FrictionlessSystem<P>::value)
+        return newton<detail::FrictionlessSystem<P>::dim>(problem, x, o, cb);
+      else
+        throw InputError("the newton minimiser needs a frictionless packing (a Hessian)");
   }
   throw std::invalid_argument("minimise: unknown method");
 }

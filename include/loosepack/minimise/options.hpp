@@ -39,7 +39,9 @@ concept AnchoredEnergy = requires(P& p, const P& cp, const Eigen::VectorXd& x) {
   { cp.energy_change() } -> std::convertible_to<double>;
 };
 
-enum class Method { Fire, Cg, Lbfgs };
+// Fire2006: FIRE with the original parameters (Bitzek et al., PRL 97, 170201, 2006), see
+// fire_2006(). Newton: the polisher of newton.hpp, frictionless systems only.
+enum class Method { Fire, Cg, Lbfgs, Fire2006, Newton };
 std::optional<Method> parse_method(std::string_view name);
 std::string_view to_string(Method m);
 
@@ -71,6 +73,7 @@ struct Options {
   double fire_f_alpha = 0.99;
   int fire_n_negative_max = 2000;
   bool fire_initial_delay = true;
+  bool fire_half_step_back = true;  // FIRE 2.0's correction on P <= 0; the 2006 FIRE has none
 
   // Nonlinear CG (Polak-Ribiere+): restart every cg_restart iterations (0: problem size).
   long cg_restart = 0;
@@ -82,6 +85,13 @@ struct Options {
   // round-off, as long as the previous run made progress.
   int lbfgs_memory = 10;
   int lbfgs_max_restarts = 50;
+
+  // Newton polisher: (H + lambda I) dx = F from lambda = newton_shift x max_j sum_i |H_ij|, raised
+  // tenfold while CHOLMOD's Cholesky fails and a hundredfold when newton_max_backtracks
+  // halvings of the step find no acceptable point.
+  double newton_shift = 1e-12;
+  int newton_max_backtracks = 4;
+  int newton_stall_steps = 3;  // steps that neither halve the residual nor lower the energy
 
   // True when every option is in range; otherwise names the first bad one in *why.
   bool is_valid(std::string* why) const;
@@ -109,6 +119,11 @@ struct Summary {
   bool converged() const { return termination == Termination::Converged; }
   std::string brief_report() const;
 };
+
+// FIRE with the parameters of Bitzek et al. (2006): N_min 5, alpha_start 0.1, f_alpha 0.99,
+// f_inc 1.1, f_dec 0.5, dt_max 10 dt_0; no dt_min, no initial delay, no half step back (v = 0
+// only). The integrator stays semi-implicit Euler (the paper used velocity Verlet).
+Options fire_2006(Options o);
 
 // The shared stopping rule of DESIGN.md section 4.
 inline bool force_converged(double max_force, double force_scale, const Options& o) {

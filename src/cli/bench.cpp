@@ -1,0 +1,102 @@
+// loosepack bench: the minimiser benchmark suite (CSV, then charts drawn by
+// benchmarks/plot_bench.py with matplotlib).
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "loosepack/bench/suite.hpp"
+#include "loosepack/core/errors.hpp"
+#include "loosepack/io/atomic_file.hpp"
+
+#ifndef LOOSEPACK_SCENES_DIR
+#define LOOSEPACK_SCENES_DIR "data/scenes"
+#endif
+#ifndef LOOSEPACK_PLOT_SCRIPT
+#define LOOSEPACK_PLOT_SCRIPT "benchmarks/plot_bench.py"
+#endif
+
+namespace loosepack::cli {
+namespace {
+
+struct BenchArgs {
+  bool quick = false;
+  std::string out = "runs/bench";
+  int repeats = -1;  // default: 1 quick, 3 full
+  std::string scenes = LOOSEPACK_SCENES_DIR;
+  std::string plot_script = LOOSEPACK_PLOT_SCRIPT;
+  std::string python = "/usr/bin/python3";  // Debian's, where python3-matplotlib lives
+  bool no_plots = false;
+  bool quiet = false;
+};
+
+// The machine is shared: the load is part of the result.
+std::string load_average() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  f >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+// Shell-quotes a path for std::system.
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
+
+int run(const BenchArgs& a) {
+  if (a.repeats == 0 || a.repeats < -1) throw InputError(fmt::format("--repeats must be >= 1, got {}", a.repeats));
+  if (!std::filesystem::is_directory(a.scenes))
+    throw InputError(fmt::format("--scenes: no such folder '{}'", a.scenes));
+  std::error_code ec;
+  std::filesystem::create_directories(a.out, ec);
+  if (ec || !std::filesystem::is_directory(a.out))
+    throw InputError(fmt::format("--out: cannot create folder '{}'", a.out));
+
+  bench::SuiteConfig config;
+  config.quick = a.quick;
+  config.repeats = a.repeats > 0 ? a.repeats : (a.quick ? 1 : 3);
+  config.scenes_dir = a.scenes;
+  if (!a.quiet) config.log = [](const std::string& line) { fmt::print(stderr, "{}\n", line); };
+  const std::string load_before = load_average();
+  const auto result = bench::run_suite(config);
+  bench::write_csv(result, a.out);
+  const nlohmann::json meta = {{"quick", a.quick},
+                               {"repeats", config.repeats},
+                               {"wall_seconds", result.wall_seconds},
+                               {"load_average_before", load_before},
+                               {"load_average_after", load_average()}};
+  write_file_atomically(std::filesystem::path(a.out) / "bench.json", meta.dump(2) + "\n");
+  fmt::print(stderr, "bench: {} runs and {} scaling runs in {:.1f} s; CSV in {}\n",
+             result.runs.size(), result.scaling.size(), result.wall_seconds, a.out);
+  if (a.no_plots) return 0;
+  // Charts are optional (the CSV is the result): a missing matplotlib is reported, not fatal.
+  const std::string cmd = quoted(a.python) + " " + quoted(a.plot_script) + " " + quoted(a.out);
+  if (std::system(cmd.c_str()) != 0)
+    fmt::print(stderr, "bench: charts not drawn ({} failed; needs python3-matplotlib)\n", cmd);
+  return 0;
+}
+
+}  // namespace
+
+Command add_bench(CLI::App& app) {
+  auto args = std::make_shared<BenchArgs>();
+  CLI::App* sub = app.add_subcommand("bench", "Minimiser benchmark suite (CSV and charts)");
+  sub->add_flag("--quick", args->quick, "Small suite (under 2 minutes), one repeat");
+  sub->add_option("--out", args->out, "Output folder")->capture_default_str();
+  sub->add_option("--repeats", args->repeats, "Repeats per run for medians (default 1 quick, 3 full)");
+  sub->add_option("--scenes", args->scenes, "Folder of the scene files")->capture_default_str();
+  sub->add_option("--plot-script", args->plot_script, "Chart script")->capture_default_str();
+  sub->add_option("--python", args->python, "Python with matplotlib for the charts")->capture_default_str();
+  sub->add_flag("--no-plots", args->no_plots, "Write the CSV only");
+  sub->add_flag("--quiet", args->quiet, "No line per run");
+  return {sub, [args]() { return run(*args); }};
+}
+
+}  // namespace loosepack::cli

@@ -1,0 +1,138 @@
+#include "loosepack/minimise/newton.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "loosepack/rigidity/dof_map.hpp"
+#include "loosepack/rigidity/hessian.hpp"
+#include "loosepack/rigidity/suitesparse.hpp"
+
+namespace loosepack::minimise {
+
+namespace {
+
+// The contact network at x, in the layout stiffness_matrix reads.
+template <int D>
+rigidity::ContactNetwork<D> network_at(System<D, NoTangential>& system, const Eigen::VectorXd& x) {
+  rigidity::ContactNetwork<D> net;
+  net.particles = system.particles();
+  for (const auto& c : system.contacts(x)) {
+    rigidity::NetworkContact<D> nc;
+    nc.i = c.i;
+    nc.j = c.j;
+    nc.normal = c.normal;
+    nc.distance = c.distance;
+    nc.normal_force = c.normal_force;
+    net.contacts.push_back(nc);
+  }
+  return net;
+}
+
+// Removes the mean of every Cartesian component: the global translations are exact zero
+// modes, and a shifted solve would amplify the round-off of F along them by 1 / lambda.
+template <int D>
+void remove_translation(Eigen::VectorXd& dx) {
+  const Eigen::Index n = dx.size() / D;
+  auto blocks = Eigen::Map<Eigen::Matrix<double, D, Eigen::Dynamic>>(dx.data(), D, n);
+  const Eigen::Matrix<double, D, 1> mean = blocks.rowwise().mean();
+  blocks.colwise() -= mean;
+}
+
+}  // namespace
+
+template <int D>
+Summary newton(System<D, NoTangential>& system, Eigen::VectorXd& x, const Options& o,
+               const Callback& cb) {
+  detail::Monitor mon(Method::Newton, o, cb);
+  const Eigen::Index n = x.size();
+  if (system.size() != n) throw std::invalid_argument("newton: x and problem differ in size");
+
+  Eigen::VectorXd f(n), f_trial(n), x_trial(n), dx(n);
+  mon.count_eval();
+  double e = system.evaluate(x, f);
+  detail::Measure cur = detail::measure(system, e, f);
+  if (!detail::all_finite(e, f)) return mon.finish(Termination::Diverged, cur);
+  if (mon.converged(cur)) return mon.finish(Termination::Converged, cur);
+  mon.start(cur);
+
+  rigidity::SuiteSparse ss;
+  double best = cur.residual();
+  int without_progress = 0;
+  const auto dofs = rigidity::DofMap<D>::full(system.particles(), false);
+  for (;;) {
+    if (!mon.budget_left()) return mon.finish(Termination::BudgetExhausted, cur);
+    const rigidity::SparseMatrix h = rigidity::stiffness_matrix(network_at(system, x), dofs);
+    // Gershgorin: H + lambda I is positive definite for lambda above the largest absolute
+    // column sum (H is symmetric).
+    double scale = 1e-300;
+    for (Eigen::Index c = 0; c < h.outerSize(); ++c) {
+      double sum = 0.0;
+      for (rigidity::SparseMatrix::InnerIterator it(h, c); it; ++it) sum += std::abs(it.value());
+      scale = std::max(scale, sum);
+    }
+    const double f_norm = f.norm();
+    system.set_energy_anchor(x);
+    bool accepted = false;
+    bool lowered = false;  // the accepted step lowered the energy by a tenth of F.dx at least
+    // Levenberg-style: a shift that gives no acceptable step within a few halvings is raised
+    // a hundredfold, which shortens the step along soft modes (a particle held by contacts
+    // about to open) far more than along stiff ones. Near lambda = scale the step is a
+    // scaled steepest descent, the last resort.
+    for (double lambda = o.newton_shift * scale; !accepted && lambda <= 10.0 * scale && mon.budget_left();) {
+      const rigidity::Factor factor = ss.factor(h, -lambda, rigidity::Factor::Kind::Cholesky);
+      if (!factor.ok()) {  // indefinite (prestress) or singular to round-off
+        lambda *= 10.0;
+        continue;
+      }
+      factor.solve(f.data(), dx.data());
+      remove_translation<D>(dx);
+      const double largest = system.max_block_norm(dx);
+      if (largest > o.max_step) dx *= o.max_step / largest;
+      // F.dx > 0: dx is downhill since H + lambda I is positive definite.
+      const double slope = f.dot(dx);
+      double a = 1.0;
+      for (int k = 0; k <= o.newton_max_backtracks && mon.budget_left(); ++k, a *= 0.5) {
+        x_trial = x + a * dx;
+        mon.count_eval();
+        const double e_trial = system.evaluate(x_trial, f_trial);
+        if (!detail::all_finite(e_trial, f_trial)) continue;
+        const double de = system.energy_change();
+        if (de <= -o.cg_armijo * a * slope || f_trial.norm() < (1.0 - 1e-4 * a) * f_norm) {
+          x.swap(x_trial);
+          f.swap(f_trial);
+          cur = detail::measure(system, e_trial, f);
+          accepted = true;
+          lowered = de <= -0.1 * a * slope;
+          break;
+        }
+      }
+      lambda *= 100.0;
+    }
+    system.clear_energy_anchor();
+    if (!accepted) {
+      // Leave the system's last evaluation at x, as the other minimisers do.
+      mon.count_eval();
+      e = system.evaluate(x, f);
+      cur = detail::measure(system, e, f);
+      if (!mon.budget_left() && !mon.converged(cur))
+        return mon.finish(Termination::BudgetExhausted, cur);
+      return mon.finish(mon.converged(cur) ? Termination::Converged : Termination::LineSearchFailed,
+                        cur);
+    }
+    if (auto t = mon.end_iteration(cur)) return mon.finish(*t, cur);
+    // Newton steps halve the residual, or far from the minimum at least lower the energy
+    // measurably, until the round-off of the forces: past that they only shuffle noise.
+    if (cur.residual() < 0.5 * best || lowered) {
+      best = std::min(best, cur.residual());
+      without_progress = 0;
+    } else if (++without_progress >= o.newton_stall_steps) {
+      return mon.finish(Termination::Stalled, cur);
+    }
+  }
+}
+
+template Summary newton<2>(System<2, NoTangential>&, Eigen::VectorXd&, const Options&, const Callback&);
+template Summary newton<3>(System<3, NoTangential>&, Eigen::VectorXd&, const Options&, const Callback&);
+
+}  // namespace loosepack::minimise

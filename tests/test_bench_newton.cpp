@@ -1,0 +1,109 @@
+// The Newton polisher and the FIRE 2006 preset: on packings, both dimensions.
+#include <catch2/catch.hpp>
+
+#include "loosepack/core/errors.hpp"
+#include "loosepack/energy/system.hpp"
+#include "loosepack/minimise/minimise.hpp"
+
+namespace lm = loosepack::minimise;
+using loosepack::Packing;
+using loosepack::System;
+
+namespace {
+
+template <int D>
+Packing<D> small_packing(int n, double phi, std::uint64_t seed) {
+  return loosepack::random_packing<D>(loosepack::default_diameters<D>(n), phi, seed);
+}
+
+// FIRE to tol, then Newton as far as the round-off allows.
+template <int D>
+lm::Summary polish(System<D>& system, Eigen::VectorXd& x, double from, long* newton_steps_below) {
+  lm::Options fo;
+  fo.tol = from;
+  REQUIRE(lm::fire(system, x, fo).converged());
+  lm::Options no;
+  no.tol = 1e-14;
+  no.abs_tol = 0.0;
+  long steps = 0;
+  bool below = false;
+  const lm::Summary s = lm::newton<D>(system, x, no, [&](const lm::Progress& p) {
+    if (!below) ++steps;
+    below = below || p.residual < 1e-11;
+    return true;
+  });
+  *newton_steps_below = below ? steps : -1;
+  return s;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE_SIG("Newton takes a relaxed packing from 1e-6 to the round-off in a few steps",
+                       "[minimise][newton]", ((int D), D), 2, 3) {
+  auto p = small_packing<D>(D == 2 ? 256 : 512, D == 2 ? 0.9 : 0.7, 4);
+  System<D> system(p);
+  Eigen::VectorXd x = System<D>::coordinates_of(p);
+  long steps = 0;
+  const lm::Summary s = polish<D>(system, x, 1e-6, &steps);
+  INFO(s.brief_report());
+  // Quadratic convergence: 1e-6 -> 1e-11 within 4 steps; the floor of the forces' round-off
+  // (about 1e-15 absolute, coordinates of order L) lies near 1e-13 relative here.
+  CHECK(steps >= 1);
+  CHECK(steps <= 4);
+  CHECK(s.max_residual < 1e-11);
+  CHECK((s.termination == lm::Termination::Stalled || s.converged()));
+  // The summary describes x.
+  Eigen::VectorXd f;
+  system.evaluate(x, f);
+  CHECK(system.max_block_norm(f) == Approx(s.max_force).epsilon(1e-12));
+}
+
+TEMPLATE_TEST_CASE_SIG("Newton from huge overlaps stays finite and lowers the energy",
+                       "[minimise][newton]", ((int D), D), 2, 3) {
+  auto p = small_packing<D>(64, D == 2 ? 1.0 : 0.9, 9);
+  p.positions[1] = p.positions[0] + loosepack::Vec<D>::Constant(1e-9);
+  System<D> system(p);
+  Eigen::VectorXd x = System<D>::coordinates_of(p);
+  Eigen::VectorXd f;
+  const double e0 = system.evaluate(x, f);
+  lm::Options o;
+  o.max_force_evals = 20'000;
+  const lm::Summary s = lm::minimise(lm::Method::Newton, system, x, o);
+  INFO(s.brief_report());
+  CHECK(s.method == lm::Method::Newton);
+  CHECK(s.converged());
+  CHECK(std::isfinite(s.energy));
+  CHECK(s.energy < e0);
+}
+
+TEST_CASE("Newton is refused on a frictional system", "[minimise][newton]") {
+  auto p = small_packing<2>(32, 0.9, 3);
+  p.mu = 0.5;
+  System<2, loosepack::SpringTangential> system(p);
+  Eigen::VectorXd x = System<2, loosepack::SpringTangential>::coordinates_of(p);
+  CHECK_THROWS_AS(lm::minimise(lm::Method::Newton, system, x, lm::Options{}), loosepack::InputError);
+}
+
+TEMPLATE_TEST_CASE_SIG("FIRE 2006 relaxes packings along another path than FIRE 2.0",
+                       "[minimise]", ((int D), D), 2, 3) {
+  const lm::Options o = lm::fire_2006(lm::Options{});
+  REQUIRE(o.is_valid(nullptr));
+  CHECK_FALSE(o.fire_half_step_back);
+  CHECK(o.fire_n_delay == 5);
+  CHECK(o.fire_alpha0 == 0.1);
+  const auto p = small_packing<D>(128, D == 2 ? 0.9 : 0.7, 5);
+  auto relax = [&p](lm::Method m) {
+    System<D> system(p);
+    Eigen::VectorXd x = System<D>::coordinates_of(p);
+    return lm::minimise(m, system, x, lm::Options{});
+  };
+  const lm::Summary a = relax(lm::Method::Fire2006);
+  const lm::Summary b = relax(lm::Method::Fire);
+  INFO(a.brief_report());
+  CHECK(a.method == lm::Method::Fire2006);
+  CHECK(a.converged());
+  CHECK(b.converged());
+  CHECK(a.force_evals != b.force_evals);  // the preset is really in use
+  for (lm::Method m : {lm::Method::Fire2006, lm::Method::Newton})
+    CHECK(lm::parse_method(lm::to_string(m)) == m);
+}
