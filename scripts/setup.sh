@@ -6,9 +6,11 @@ cd "$(dirname "$0")/.."
 
 # libopenblas0-pthread becomes the system BLAS (Debian alternatives): SuiteSparse's
 # supernodal factorisations with the reference BLAS make `loosepack analyse` 8x slower.
+# python3-matplotlib draws the charts of `loosepack bench` (LAMMPS, for
+# benchmarks/lammps_compare.py, is optional and not installed here).
 packages=(build-essential python3 cmake libeigen3-dev libnlopt-cxx-dev libsuitesparse-dev catch2
           libcli11-dev nlohmann-json3-dev libfmt-dev libbenchmark-dev libspectra-dev
-          libopenblas0-pthread)
+          libopenblas0-pthread python3-matplotlib)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
