@@ -27,9 +27,21 @@ def scaled(state, phi_new):
     out["box"] = [b * s for b in state["box"]]
     out["positions"] = [[c * s for c in p] for p in state["positions"]]
     out["phi"] = phi_new
-    # Springs are kept (the affine motion is normal at every contact); forces are recomputed.
+    # Springs are kept (the affine motion is normal at every contact) where the contact
+    # still overlaps; those the strain opened are dropped, as at a commit. Forces are
+    # recomputed on reading.
+    L = out["box"][0]
+
+    def overlaps(i, j):
+        r2 = 0.0
+        for a, b in zip(out["positions"][i], out["positions"][j]):
+            dx = (a - b) - L * round((a - b) / L)
+            r2 += dx * dx
+        return math.sqrt(r2) < 0.5 * (state["diameters"][i] + state["diameters"][j])
+
     out["contacts"] = [{"i": c["i"], "j": c["j"], "spring": c["spring"]}
-                       for c in state.get("contacts", []) if "spring" in c and state["mu"] > 0]
+                       for c in state.get("contacts", [])
+                       if "spring" in c and state["mu"] > 0 and overlaps(c["i"], c["j"])]
     return out
 
 
