@@ -5,12 +5,7 @@
 # Usage: cli_friction_test.sh LOOSEPACK_BINARY
 set -uo pipefail
 bin=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-pass() { passes=$((passes + 1)); }
-fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
+source "$(dirname "$0")/cli_common.sh"
 check() { if eval "$1"; then pass; else fail "$2"; fi; }
 
 "$bin" decompress --dim 2 --n 64 --mu 1 --seed 2 --out "$work/bad" --kt-ratio -1 2>"$work/err"
@@ -72,5 +67,4 @@ cut -d, -f1-11 "$killed/trace.csv" >"$work/t2"
 check 'cmp -s "$work/t1" "$work/t2"' "resumed frictional trace differs from the uninterrupted one"
 check 'cmp -s "$full/jammed.json" "$killed/jammed.json"' "resumed frictional jammed.json differs"
 
-echo "cli_friction_test: $passes passed, $failures failed"
-[ "$failures" -eq 0 ]
+finish cli_friction_test

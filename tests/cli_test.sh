@@ -5,13 +5,7 @@
 set -uo pipefail
 bin=$1
 scenes=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-
-pass() { passes=$((passes + 1)); }
-fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
+source "$(dirname "$0")/cli_common.sh"
 
 # expect CODE PATTERN -- ARGS...: exit code CODE and stderr matching PATTERN.
 expect() {
@@ -125,5 +119,4 @@ expect 0 "" -- analyse "$work/triangle.json" --json "$work/triangle-rigidity.jso
 grep -q '"floppy_modes": 1,' "$work/triangle-rigidity.json" && pass || fail "frictional triangle: floppy modes"
 grep -q '"constraints": 6,' "$work/triangle-rigidity.json" && pass || fail "frictional triangle: constraints"
 
-echo "$passes passed, $failures failed"
-[ "$failures" -eq 0 ]
+finish cli_test
