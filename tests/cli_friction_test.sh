@@ -53,13 +53,7 @@ full="$work/full"
 "$bin" decompress --dim 2 --n 64 --mu 0.5 --seed 4 --out "$full" --quiet
 killed="$work/killed"
 "$bin" decompress --dim 2 --n 64 --mu 0.5 --seed 4 --out "$killed" --quiet &
-pid=$!
-for _ in $(seq 1 400); do
-  [ -f "$killed/trace.csv" ] && [ "$(wc -l <"$killed/trace.csv")" -ge 4 ] && break
-  sleep 0.01
-done
-kill -9 "$pid" 2>/dev/null
-wait "$pid" 2>/dev/null
+kill_after_rows $! "$killed" 4
 "$bin" decompress --resume "$killed" --quiet
 check '[ $? -eq 0 ]' "resume of a killed frictional run failed"
 cut -d, -f1-11 "$full/trace.csv" >"$work/t1"

@@ -79,13 +79,7 @@ expect 0 "" -- decompress --resume "$run" --quiet
 # Kill a run mid-way, resume it, and compare with the uninterrupted run.
 killed="$work/killed"
 "$bin" decompress --dim 2 --n 64 --seed 3 --out "$killed" --quiet &
-pid=$!
-for _ in $(seq 1 200); do
-  [ -f "$killed/trace.csv" ] && [ "$(wc -l <"$killed/trace.csv")" -ge 4 ] && break
-  sleep 0.02
-done
-kill -9 "$pid" 2>/dev/null
-wait "$pid" 2>/dev/null
+kill_after_rows $! "$killed" 4
 expect 0 "" -- decompress --resume "$killed" --quiet
 cut -d, -f1-11 "$run/trace.csv" >"$work/t1"
 cut -d, -f1-11 "$killed/trace.csv" >"$work/t2"
