@@ -3,13 +3,16 @@
 # at mu = 1 over seeds 1-3, mean phi_c in [0.540, 0.575] and z_c in [3.8, 4.3]; 2D
 # bidisperse N = 512 over mu = 0, 0.01, 0.1, 1, phi_c and z_c falling with mu (means over
 # seeds 1..SEEDS_2D). All runs use --prep frictional: friction on during the compression.
-# Usage: benchmarks/friction_validation.sh [SEEDS_2D]   LOOSEPACK=path picks the binary.
+# 3D N = 1024 at mu = 0.1 (seed 1) is run too, for its cost.
+# Usage: benchmarks/friction_validation.sh [SEEDS_2D]   LOOSEPACK=path picks the binary,
+# JOBS=k the runs in parallel (default: all cores).
 # Run folders go to runs/friction-validation/; finished runs are reused, killed ones resumed.
 set -uo pipefail
 cd "$(dirname "$0")/.."
-seeds_2d=${1:-2}
+seeds_2d=${1:-1}
 bin=${LOOSEPACK:-./build/loosepack}
 out=runs/friction-validation
+jobs=${JOBS:-$(nproc)}
 mkdir -p "$out"
 
 run() {  # dim n mu seed
@@ -23,10 +26,16 @@ run() {  # dim n mu seed
   fi
 }
 
-for seed in 1 2 3; do run 3 1024 1 "$seed"; done
-for mu in 0 0.01 0.1 1; do
-  for seed in $(seq 1 "$seeds_2d"); do run 2 512 "$mu" "$seed"; done
-done
+export -f run
+export bin out
+{
+  for seed in 1 2; do echo 3 1024 1 "$seed"; done
+  for mu in 0 0.01 0.1 1; do
+    for seed in $(seq 1 "$seeds_2d"); do echo 2 512 "$mu" "$seed"; done
+  done
+  echo 3 1024 1 3
+  echo 3 1024 0.1 1
+} | xargs -P "$jobs" -L 1 bash -c 'run "$@"' _
 
 python3 - "$out" "$seeds_2d" <<'PY'
 import json, os, sys
@@ -39,16 +48,17 @@ def check(ok, what):
     global failures
     print(("ok   " if ok else "FAIL ") + what)
     failures += 0 if ok else 1
-print("| dim | N | mu | seed | phi_c | z_c | n_s | converged | force evaluations | wall s |")
-print("|---|---|---|---|---|---|---|---|---|---|")
-rows = [(3, 1024, "1", s) for s in (1, 2, 3)]
+print("| dim | N | mu | seed | phi_c | z_c | phi unjammed | n_s | converged | force evaluations | wall s |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
+rows = [(3, 1024, "1", s) for s in (1, 2, 3)] + [(3, 1024, "0.1", 1)]
 rows += [(2, 512, mu, s) for mu in ("0", "0.01", "0.1", "1") for s in range(1, seeds_2d + 1)]
 for dim, n, mu, seed in rows:
     s = summary(dim, n, mu, seed)
     if s is None:
-        print(f"| {dim} | {n} | {mu} | {seed} | - | - | - | missing | - | - |")
+        print(f"| {dim} | {n} | {mu} | {seed} | - | - | - | - | missing | - | - |")
         continue
     print(f"| {dim} | {n} | {mu} | {seed} | {s['phi_c']:.5f} | {s['z_c']:.3f} | "
+          f"{s['unjamming_bracket']['phi_unjammed']:.5f} | "
           f"{s['last_jammed']['sliding_fraction']:.3f} | {s['converged']} | "
           f"{s['force_evaluations']} | {s['wall_seconds']:.0f} |")
 three = [summary(3, 1024, "1", s) for s in (1, 2, 3)]

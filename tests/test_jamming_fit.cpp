@@ -46,3 +46,23 @@ TEST_CASE("jamming fit falls back to the lowest-pressure states and refuses too 
   states.resize(2);
   CHECK_FALSE(fit_jamming_point(states, 1e-6).ok);
 }
+
+TEST_CASE("a collapse at finite pressure is fitted over a span of pressures above it", "[fit]") {
+  // p = 0.4 (phi - 0.567) down to a collapse at p ~ 6e-4, sampled densely just above the
+  // collapse (as the bisection does) and sparsely further up; z = 3.9 + 16 sqrt(p).
+  std::vector<JammedSample> states;
+  const auto add = [&](double phi) {
+    const double p = 0.4 * (phi - 0.567);
+    states.push_back({phi, p, 3.9 + 16.0 * std::sqrt(p)});
+  };
+  for (int k = 20; k >= 0; --k) add(0.5705 + 1.5e-3 * k);
+  for (int k = 0; k < 12; ++k) add(0.5685 + 1e-5 * (12 - k));
+  const auto fit = fit_jamming_point(states, 1e-4);
+  REQUIRE(fit.ok);
+  const double p_min = 0.4 * (0.5685 + 1e-5 - 0.567);
+  CHECK(fit.window_pressure_max <= fallback_pressure_span * p_min);
+  CHECK(fit.window_pressure_max > 0.5 * fallback_pressure_span * p_min);
+  CHECK(fit.points > 12);  // the sparse states above the collapse are in the window
+  CHECK(fit.phi_c == Approx(0.567).epsilon(1e-12));
+  CHECK(fit.z_c == Approx(3.9).epsilon(1e-10));
+}

@@ -72,6 +72,9 @@ nlohmann::json summary_json(const DecompressionConfig& c, const DecompressionRes
       {"wall_seconds", r.wall_seconds},
       {"converged", r.converged},
       {"resolution", c.resolution},
+      // The unjamming lies between these two; phi_c above is the extrapolation p -> 0.
+      {"unjamming_bracket",
+       {{"phi_jammed", m.phi}, {"pressure_jammed", m.pressure}, {"phi_unjammed", r.phi_unjammed}}},
       {"rattler_rule", rattler_rule_description(c.dim, c.mu > 0.0)},
       {"last_jammed",
        {{"phi", m.phi},
@@ -205,8 +208,16 @@ Command add_decompress(CLI::App& app) {
   sub->add_option("--minimiser", args->minimiser, "Minimiser: fire, cg or lbfgs")->capture_default_str();
   sub->add_option("--kt-ratio", c.kt_ratio, "Tangential over normal stiffness k_t / k_n")->capture_default_str();
   sub->add_option("--tol", c.minimiser.tol, "Max force relative to the mean normal force at convergence")->capture_default_str();
-  sub->add_option("--max-evals", c.minimiser.max_force_evals, "Force evaluations allowed per minimisation")->capture_default_str();
-  sub->add_option("--resolution", c.resolution, "Smallest decompression step in phi")->capture_default_str();
+  sub->add_option("--max-evals", c.minimiser.max_force_evals,
+                  fmt::format("Force evaluations allowed per minimisation (default {}; {} with friction)",
+                              c.minimiser.max_force_evals, frictional_max_force_evals));
+  sub->add_option("--stall-window", c.minimiser.stall_window,
+                  fmt::format("Iterations without a new lowest residual before a minimisation "
+                              "stalls (default {}; {} with friction)",
+                              c.minimiser.stall_window, frictional_stall_window));
+  sub->add_option("--resolution", c.resolution,
+                  fmt::format("Smallest decompression step in phi (default {:g}; {:g} with friction)",
+                              c.resolution, frictional_resolution));
   sub->add_option("--out", args->out, "Output folder (default runs/<dim>d-n<N>-mu<MU>-seed<S>)");
   sub->add_option("--resume", args->resume, "Continue the run in this folder from its checkpoint");
   sub->add_flag("--quiet", args->quiet, "No progress on stderr");
@@ -218,7 +229,8 @@ Command add_decompress(CLI::App& app) {
     const bool resuming = !a.resume.empty();
     if (resuming) {
       for (const char* flag : {"--dim", "--n", "--mu", "--seed", "--phi-init", "--prep", "--history",
-                               "--minimiser", "--kt-ratio", "--tol", "--max-evals", "--resolution", "--out"})
+                               "--minimiser", "--kt-ratio", "--tol", "--max-evals", "--stall-window",
+                               "--resolution", "--out"})
         if (sub->count(flag) > 0)
           throw InputError(fmt::format("--resume takes the run's settings from its checkpoint; "
                                        "do not pass {}", flag));
@@ -241,6 +253,11 @@ Command add_decompress(CLI::App& app) {
         throw InputError(fmt::format("--minimiser must be fire, cg or lbfgs, got '{}'", a.minimiser));
       config.method = *method;
       if (sub->count("--phi-init") == 0) config.phi_init = default_phi_init(config.dim);
+      if (config.mu > 0.0) {
+        if (sub->count("--resolution") == 0) config.resolution = frictional_resolution;
+        if (sub->count("--max-evals") == 0) config.minimiser.max_force_evals = frictional_max_force_evals;
+        if (sub->count("--stall-window") == 0) config.minimiser.stall_window = frictional_stall_window;
+      }
       // CG and L-BFGS search along an energy; frictional forces are not its gradient
       // (sliding contacts, springs carried between tangent planes), and their line searches
       // fail on frictional packings within a few dozen iterations.

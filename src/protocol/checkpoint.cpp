@@ -42,6 +42,7 @@ nlohmann::json checkpoint_json(const DecompressionConfig& config, const Decompre
            {{"trace", progress.trace},
             {"step_size", progress.step_size},
             {"step_ceiling", progress.step_ceiling},
+            {"phi_unjammed", progress.phi_unjammed},
             {"trials", progress.trials},
             {"unjammed_trials", progress.unjammed_trials},
             {"unconverged_trials", progress.unconverged_trials},
@@ -64,6 +65,7 @@ DecompressionProgress<D> progress_from_checkpoint(const nlohmann::json& checkpoi
     if (progress.trace.empty()) throw InputError(fmt::format("{}: the trace is empty", source));
     p.at("step_size").get_to(progress.step_size);
     p.at("step_ceiling").get_to(progress.step_ceiling);
+    progress.phi_unjammed = p.value("phi_unjammed", 0.0);  // absent from older checkpoints
     p.at("trials").get_to(progress.trials);
     p.at("unjammed_trials").get_to(progress.unjammed_trials);
     p.at("unconverged_trials").get_to(progress.unconverged_trials);

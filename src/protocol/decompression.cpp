@@ -229,7 +229,10 @@ void continue_decompression(const DecompressionConfig& config, DecompressionProg
       // (frictional ones stall at any pressure).
       (r.unjammed ? progress.unjammed_trials : progress.unconverged_trials) += 1;
       progress.step_size *= 0.5;
-      if (r.unjammed) progress.step_ceiling = progress.step_size;
+      if (r.unjammed) {
+        progress.step_ceiling = progress.step_size;
+        progress.phi_unjammed = phi_trial;
+      }
       progress.bracketed = r.unjammed && progress.step_size < config.resolution;
       report(r.unjammed ? TrialOutcome::Unjammed : TrialOutcome::Unconverged, phi_trial, r.summary);
       continue;
@@ -258,6 +261,7 @@ DecompressionResult decompression_result(const DecompressionConfig& config,
   result.trials = progress.trials;
   result.unjammed_trials = progress.unjammed_trials;
   result.unconverged_trials = progress.unconverged_trials;
+  result.phi_unjammed = progress.phi_unjammed;
   result.converged = progress.finished && progress.bracketed && result.fit.ok;
   return result;
 }

@@ -42,12 +42,20 @@ JammingPointFit fit_jamming_point(const std::vector<JammedSample>& states, doubl
   for (const auto& s : states)
     if (s.pressure > 0.0 && s.pressure <= pressure_max) window.push_back(s);
   if (static_cast<int>(window.size()) < min_points) {
+    // No state is that close to jamming (a frictional packing collapses at finite
+    // pressure): fit from the lowest pressure up to fallback_pressure_span times it, and
+    // over at least min_points states, so that the extrapolation spans a range of phi.
     window.clear();
     for (const auto& s : states)
       if (s.pressure > 0.0) window.push_back(s);
     std::sort(window.begin(), window.end(),
               [](const auto& a, const auto& b) { return a.pressure < b.pressure; });
-    window.resize(std::min<std::size_t>(window.size(), static_cast<std::size_t>(min_points)));
+    std::size_t keep = std::min<std::size_t>(window.size(), static_cast<std::size_t>(min_points));
+    if (!window.empty())
+      while (keep < window.size() &&
+             window[keep].pressure <= fallback_pressure_span * window.front().pressure)
+        ++keep;
+    window.resize(keep);
   }
   fit.points = static_cast<int>(window.size());
   if (fit.points < 3) return fit;

@@ -18,6 +18,14 @@ namespace loosepack {
 // (3D monodisperse phi_c ~ 0.64, 2D bidisperse 1:1.4 phi_c ~ 0.84).
 inline double default_phi_init(int dim) { return dim == 2 ? 0.86 : 0.65; }
 
+// Defaults of a frictional decompression. Such a packing unjams by a collapse at finite
+// pressure, near which FIRE needs 1e5-1e6 evaluations per trial and often cycles; the
+// collapse is bracketed to 1e-5 (far below the seed-to-seed spread of phi_c, ~1e-3 at
+// N = 1024), and a trial not balanced within these budgets is retried at half the step.
+inline constexpr double frictional_resolution = 1e-5;
+inline constexpr long frictional_max_force_evals = 500'000;
+inline constexpr long frictional_stall_window = 50'000;
+
 struct DecompressionConfig {
   int dim = 3;
   int n = 1024;
@@ -69,6 +77,7 @@ struct DecompressionProgress {
   std::vector<TraceRow> trace;
   double step_size = 0.0;     // next decompression step to try
   double step_ceiling = 0.0;  // steps stay below half of the last one that unjammed
+  double phi_unjammed = 0.0;  // phi of the last trial that unjammed (0 before any)
   long trials = 0;            // minimisations after the preparation
   int unjammed_trials = 0;
   int unconverged_trials = 0;
@@ -87,6 +96,7 @@ struct DecompressionResult {
   long trials = 0;
   int unjammed_trials = 0;
   int unconverged_trials = 0;
+  double phi_unjammed = 0.0;  // the bracket of the unjamming is [phi_unjammed, last_jammed.phi]
   long force_evals = 0;
   double wall_seconds = 0.0;
   // The unjamming was bracketed to the resolution by an unjammed trial and the fit is

@@ -38,7 +38,9 @@ struct JammingPointFit {
 };
 
 // Fits over the states with p <= pressure_max; if fewer than min_points qualify, over the
-// min_points states of lowest pressure.
+// states with p <= fallback_pressure_span x the lowest pressure, and at least the
+// min_points of lowest pressure.
+inline constexpr double fallback_pressure_span = 5.0;
 JammingPointFit fit_jamming_point(const std::vector<JammedSample>& states, double pressure_max,
                                   int min_points = 4);
 
