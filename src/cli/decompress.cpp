@@ -30,6 +30,7 @@ struct DecompressArgs {
   std::string minimiser = "fire";
   std::string out;
   std::string resume;
+  bool continue_run = false;
   bool quiet = false;
 };
 
@@ -92,6 +93,26 @@ nlohmann::json summary_json(const DecompressionConfig& c, const DecompressionRes
         {"isostatic_contacts", isostatic},
         {"excess_contacts", m.backbone_contacts - isostatic}}},
   };
+}
+
+// --continue on a folder that holds a run: its settings must be those asked for.
+void require_same_settings(const DecompressionConfig& config, const fs::path& checkpoint) {
+  const auto saved = read_json_file(checkpoint);
+  if (!saved.contains("config"))
+    throw InputError(fmt::format("{}: malformed checkpoint: no config", checkpoint.string()));
+  const nlohmann::json asked = config_to_json(config);
+  for (const auto& [key, value] : asked.items())
+    if (!saved["config"].contains(key) || saved["config"][key] != value)
+      throw InputError(fmt::format("--continue: {} holds a run with {} = {}, not {}",
+                                   checkpoint.parent_path().string(), key,
+                                   saved["config"].value(key, nlohmann::json()).dump(), value.dump()));
+}
+
+// A finished run is not run again: its exit status is read from its summary.
+int finished_run_status(const fs::path& dir, bool quiet) {
+  const auto summary = read_json_file(dir / "summary.json");
+  if (!quiet) fmt::print(stderr, "{} has finished; nothing to do\n", dir.string());
+  return summary.value("converged", false) ? 0 : 1;
 }
 
 class ProgressPrinter {
@@ -220,13 +241,18 @@ Command add_decompress(CLI::App& app) {
                               c.resolution, frictional_resolution));
   sub->add_option("--out", args->out, "Output folder (default runs/<dim>d-n<N>-mu<MU>-seed<S>)");
   sub->add_option("--resume", args->resume, "Continue the run in this folder from its checkpoint");
+  sub->add_flag("--continue", args->continue_run,
+                "With --out: continue the run in that folder if it holds one with the same "
+                "settings, skip it if it has finished, start it otherwise (for task lists)");
   sub->add_flag("--quiet", args->quiet, "No progress on stderr");
 
   auto run_it = [args, sub]() -> int {
     DecompressArgs& a = *args;
     fs::path dir;
     DecompressionConfig config = a.config;
-    const bool resuming = !a.resume.empty();
+    bool resuming = !a.resume.empty();
+    if (a.continue_run && a.out.empty())
+      throw InputError("--continue needs --out: the folder of the run to continue or start");
     if (resuming) {
       for (const char* flag : {"--dim", "--n", "--mu", "--seed", "--phi-init", "--prep", "--history",
                                "--minimiser", "--kt-ratio", "--tol", "--max-evals", "--stall-window",
@@ -274,12 +300,17 @@ Command add_decompress(CLI::App& app) {
                                                           mu_label(config.mu), config.seed));
       } else {
         dir = a.out;
-        if (fs::exists(dir / "checkpoint.json"))
-          throw InputError(fmt::format("--out {} already holds a run: continue it with --resume {} "
-                                       "or choose another folder", dir.string(), dir.string()));
+        if (fs::exists(dir / "checkpoint.json")) {
+          if (!a.continue_run)
+            throw InputError(fmt::format("--out {} already holds a run: continue it with --resume {} "
+                                         "or choose another folder", dir.string(), dir.string()));
+          require_same_settings(config, dir / "checkpoint.json");
+          if (fs::exists(dir / "summary.json")) return finished_run_status(dir, a.quiet);
+          resuming = true;
+        }
       }
       ensure_writable_folder(dir);
-      write_file_atomically(dir / "run.json", config_to_json(config).dump(2) + "\n");
+      if (!resuming) write_file_atomically(dir / "run.json", config_to_json(config).dump(2) + "\n");
     }
     return config.dim == 2 ? run<2>(a, config, dir, resuming) : run<3>(a, config, dir, resuming);
   };
