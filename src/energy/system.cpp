@@ -377,16 +377,22 @@ TangentialForce<D> System<D, T>::contact_tangential(int index, int a, int b, con
                                                     double fn) const
   requires(T::has_springs)
 {
-  const SpringState<D>& s = springs_;
-  const int slot = s.slot[static_cast<std::size_t>(index)];
-  if (slot < 0) return {};
-  constexpr int R = rotation_dofs<D>;
-  using ConstRotMap = Eigen::Map<const Rot<D>>;
-  const double* q = s.rotation.data();
-  const Vec<D> du = (Eigen::Map<const Vec<D>>(internal_[a].x) - s.reference[a]) -
-                    (Eigen::Map<const Vec<D>>(internal_[b].x) - s.reference[b]) -
-                    rotation_cross(Rot<D>(ConstRotMap(q + R * a) + ConstRotMap(q + R * b)), n);
-  return tangential_force<D>(s.committed[static_cast<std::size_t>(slot)].xi, du, n, s.kt, s.mu, fn);
+  // Clang 14 instantiates this for System<D> too (explicit instantiation ignores the
+  // constraint), so the body is guarded once more.
+  if constexpr (T::has_springs) {
+    const SpringState<D>& s = springs_;
+    const int slot = s.slot[static_cast<std::size_t>(index)];
+    if (slot < 0) return {};
+    constexpr int R = rotation_dofs<D>;
+    using ConstRotMap = Eigen::Map<const Rot<D>>;
+    const double* q = s.rotation.data();
+    const Vec<D> du = (Eigen::Map<const Vec<D>>(internal_[a].x) - s.reference[a]) -
+                      (Eigen::Map<const Vec<D>>(internal_[b].x) - s.reference[b]) -
+                      rotation_cross(Rot<D>(ConstRotMap(q + R * a) + ConstRotMap(q + R * b)), n);
+    return tangential_force<D>(s.committed[static_cast<std::size_t>(slot)].xi, du, n, s.kt, s.mu, fn);
+  } else {
+    return {};
+  }
 }
 
 // The same pair loop with the spring model of DESIGN.md section 2: each contact's trial
