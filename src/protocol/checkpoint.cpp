@@ -1,5 +1,8 @@
 #include "loosepack/protocol/checkpoint.hpp"
 
+#include <climits>
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include "loosepack/core/errors.hpp"
@@ -29,10 +32,64 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PackingMeasures, phi, pressure, energy_per_pa
                                    max_residual)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TraceRow, step, measures, iterations, force_evals, seconds)
 
+namespace {
+
+using nlohmann::json;
+
+std::string brief(const json& v) {
+  std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
+  return s.size() <= 60 ? s : s.substr(0, 56) + "...";
+}
+
+// nlohmann casts a number to an integer field, which is undefined for a float beyond the
+// integer's range: every value is first checked against the type the writer gives it.
+void check_types(const json& value, const json& written, const std::string& name) {
+  if (written.is_object()) {
+    if (!value.is_object()) throw InputError(fmt::format("{} is {}, expected an object", name, brief(value)));
+    for (const auto& [key, w] : written.items())
+      if (const auto it = value.find(key); it != value.end()) check_types(*it, w, name + "." + key);
+  } else if (written.is_number_integer() && !value.is_number_integer()) {
+    throw InputError(fmt::format("{} is {}, expected an integer", name, brief(value)));
+  }
+}
+
+// What was read must write back as it was: integers beyond the field's range and unknown
+// names (nlohmann reads any unknown method as fire) do not.
+void check_read_back(const json& value, const json& written, const std::string& name) {
+  if (written.is_object()) {
+    for (const auto& [key, w] : written.items())
+      if (const auto it = value.find(key); it != value.end()) check_read_back(*it, w, name + "." + key);
+  } else if (value != written) {
+    throw InputError(fmt::format("{} is {}, which is out of range or unknown", name, brief(value)));
+  }
+}
+
+template <class T>
+T read_checked(const json& j, const json& written, const std::string& name) {
+  check_types(j, written, name);
+  T out = j.get<T>();
+  check_read_back(j, json(out), name);
+  return out;
+}
+
+void require(bool ok, const std::string& source, const std::string& message) {
+  if (!ok) throw InputError(fmt::format("{}: {}", source, message));
+}
+
+}  // namespace
+
 nlohmann::json config_to_json(const DecompressionConfig& config) { return config; }
-DecompressionConfig config_from_json(const nlohmann::json& j) { return j.get<DecompressionConfig>(); }
+
+DecompressionConfig config_from_json(const nlohmann::json& j, const std::string& source) {
+  const std::string name = source.empty() ? "config" : source + ": config";
+  const auto config = read_checked<DecompressionConfig>(j, DecompressionConfig{}, name);
+  std::string why;
+  if (!config.is_valid(&why)) throw InputError(fmt::format("{}: {}", name, why));
+  return config;
+}
+
 nlohmann::json trace_row_to_json(const TraceRow& row) { return row; }
-TraceRow trace_row_from_json(const nlohmann::json& j) { return j.get<TraceRow>(); }
+TraceRow trace_row_from_json(const nlohmann::json& j) { return read_checked<TraceRow>(j, TraceRow{}, "trace row"); }
 
 template <int D>
 nlohmann::json checkpoint_json(const DecompressionConfig& config, const DecompressionProgress<D>& progress) {
@@ -57,23 +114,48 @@ template <int D>
 DecompressionProgress<D> progress_from_checkpoint(const nlohmann::json& checkpoint,
                                                   const std::string& source) {
   try {
-    if (checkpoint.value("format", "") != checkpoint_format)
+    if (!checkpoint.is_object() || checkpoint.value("format", "") != checkpoint_format)
       throw InputError(fmt::format("{}: not a {} file", source, checkpoint_format));
+    const DecompressionConfig config = config_from_json(checkpoint.at("config"), source);
     const auto& p = checkpoint.at("progress");
     DecompressionProgress<D> progress;
-    progress.trace = p.at("trace").get<std::vector<TraceRow>>();
-    if (progress.trace.empty()) throw InputError(fmt::format("{}: the trace is empty", source));
-    p.at("step_size").get_to(progress.step_size);
-    p.at("step_ceiling").get_to(progress.step_ceiling);
-    progress.phi_unjammed = p.value("phi_unjammed", 0.0);  // absent from older checkpoints
-    p.at("trials").get_to(progress.trials);
-    p.at("unjammed_trials").get_to(progress.unjammed_trials);
-    p.at("unconverged_trials").get_to(progress.unconverged_trials);
+    const auto& trace = p.at("trace");
+    require(trace.is_array() && !trace.empty(), source,
+            fmt::format("progress.trace is {}, expected a non-empty array", brief(trace)));
+    for (std::size_t k = 0; k < trace.size(); ++k) {
+      const std::string name = fmt::format("{}: progress.trace[{}]", source, k);
+      const auto row = read_checked<TraceRow>(trace[k], TraceRow{}, name);
+      const auto& m = row.measures;
+      require(m.phi > 0.0 && m.phi < 1.0 && std::isfinite(m.pressure) && std::isfinite(m.z), source,
+              fmt::format("progress.trace[{}] has phi {}, pressure {}, z {}", k, m.phi, m.pressure, m.z));
+      progress.trace.push_back(row);
+    }
+    const auto number = [&](const char* key, double lo) {
+      const double x = read_checked<double>(p.at(key), 0.0, fmt::format("{}: progress.{}", source, key));
+      require(std::isfinite(x) && x >= lo, source,
+              fmt::format("progress.{} is {}, expected a finite number >= {}", key, x, lo));
+      return x;
+    };
+    const auto count = [&](const char* key, long hi) {
+      const auto n = read_checked<long>(p.at(key), 0L, fmt::format("{}: progress.{}", source, key));
+      require(n >= 0 && n <= hi, source, fmt::format("progress.{} is {}, expected a count >= 0", key, n));
+      return n;
+    };
+    progress.step_size = number("step_size", 0.0);
+    require(progress.step_size > 0.0, source, "progress.step_size is 0, expected a step > 0");
+    progress.step_ceiling = number("step_ceiling", 0.0);
+    if (p.contains("phi_unjammed")) progress.phi_unjammed = number("phi_unjammed", 0.0);  // absent from older checkpoints
+    progress.trials = count("trials", LONG_MAX);
+    progress.unjammed_trials = static_cast<int>(count("unjammed_trials", INT_MAX));
+    progress.unconverged_trials = static_cast<int>(count("unconverged_trials", INT_MAX));
     p.at("bracketed").get_to(progress.bracketed);
-    p.at("force_evals").get_to(progress.force_evals);
-    p.at("wall_seconds").get_to(progress.wall_seconds);
+    progress.force_evals = count("force_evals", LONG_MAX);
+    progress.wall_seconds = number("wall_seconds", 0.0);
     p.at("finished").get_to(progress.finished);
     progress.jammed = state_from_json<D>(checkpoint.at("state"), source + ": state");
+    require(progress.jammed.size() == config.n && progress.jammed.mu == config.mu, source,
+            fmt::format("the state has {} particles and mu = {}, the config n = {} and mu = {}",
+                        progress.jammed.size(), progress.jammed.mu, config.n, config.mu));
     return progress;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(fmt::format("{}: malformed checkpoint: {}", source, e.what()));

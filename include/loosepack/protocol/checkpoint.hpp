@@ -12,7 +12,9 @@ namespace loosepack {
 inline constexpr const char* checkpoint_format = "loosepack-checkpoint/1";
 
 nlohmann::json config_to_json(const DecompressionConfig& config);
-DecompressionConfig config_from_json(const nlohmann::json& j);
+// Throws InputError (prefixed by source, a file name, say) when a field has the wrong type,
+// does not fit its field, or is out of range (DecompressionConfig::is_valid).
+DecompressionConfig config_from_json(const nlohmann::json& j, const std::string& source = "");
 
 nlohmann::json trace_row_to_json(const TraceRow& row);
 TraceRow trace_row_from_json(const nlohmann::json& j);
@@ -20,7 +22,8 @@ TraceRow trace_row_from_json(const nlohmann::json& j);
 template <int D>
 nlohmann::json checkpoint_json(const DecompressionConfig& config, const DecompressionProgress<D>& progress);
 
-// Reads the progress back; throws InputError when the checkpoint is malformed.
+// Reads the progress back; throws InputError when the checkpoint is malformed, a value is
+// out of range, or its state does not match its config (n, mu).
 template <int D>
 DecompressionProgress<D> progress_from_checkpoint(const nlohmann::json& checkpoint,
                                                   const std::string& source);
