@@ -11,6 +11,10 @@ endif()
 
 option(LOOSEPACK_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(LOOSEPACK_BUILD_BENCHMARKS "Build the Google Benchmark drivers" ON)
+# libFuzzer ships with clang only; the CMakePresets.json preset asan builds the targets.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  option(LOOSEPACK_FUZZ "Build the libFuzzer targets of the input readers (tests/fuzz)" ON)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
@@ -75,6 +79,9 @@ target_compile_definitions(loosepack PRIVATE LOOSEPACK_SCENES_DIR="${PROJECT_SOU
 if(LOOSEPACK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  if(LOOSEPACK_FUZZ)
+    add_subdirectory(tests/fuzz)
+  endif()
 endif()
 
 if(LOOSEPACK_BUILD_BENCHMARKS)
