@@ -33,6 +33,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 
 add_library(loosepack_core
   src/core/packing.cpp
+  src/core/memory_limit.cpp
   src/neighbor/verlet_list.cpp
   src/energy/system.cpp
   src/energy/energy_anchor.cpp

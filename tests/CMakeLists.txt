@@ -19,6 +19,7 @@ add_executable(loosepack_tests
   test_friction_protocol.cpp
   test_bench_newton.cpp
   test_bench_suite.cpp
+  test_memory_limit.cpp
 )
 target_link_libraries(loosepack_tests PRIVATE loosepack_core Catch2::Catch2)
 target_compile_definitions(loosepack_tests PRIVATE LOOSEPACK_SCENES_DIR="${PROJECT_SOURCE_DIR}/data/scenes"
@@ -36,3 +37,9 @@ set_tests_properties(cli_friction PROPERTIES LABELS fast TIMEOUT 600)
 
 add_test(NAME cli_bench COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bench_test.sh $<TARGET_FILE:loosepack>)
 set_tests_properties(cli_bench PROPERTIES LABELS fast TIMEOUT 600)
+
+add_test(NAME cli_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input_test.sh $<TARGET_FILE:loosepack>)
+set_tests_properties(cli_bad_input PROPERTIES LABELS fast TIMEOUT 300)
+
+add_test(NAME cli_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_test.sh $<TARGET_FILE:loosepack>)
+set_tests_properties(cli_resume PROPERTIES LABELS fast TIMEOUT 300)

@@ -20,3 +20,43 @@ kill_after_rows() {
   kill -9 "$pid" 2>/dev/null
   wait "$pid" 2>/dev/null
 }
+# same_outputs A B: every file of run folder A equals B's byte for byte, except the timing
+# fields, which are dropped before comparing: trace.csv's `seconds` column, summary.json's
+# `wall_seconds` and `rigidity.seconds`, checkpoint.json's `progress.wall_seconds` and each
+# trace row's `seconds`. Prints the first difference and fails when one is found.
+same_outputs() {
+  python3 - "$1" "$2" <<'PY'
+import json, os, sys
+a, b = sys.argv[1], sys.argv[2]
+names = sorted(set(os.listdir(a)) | set(os.listdir(b)))
+def timeless(name, text):
+    if name == "trace.csv":
+        return "\n".join(line.rsplit(",", 1)[0] for line in text.splitlines())
+    if name == "summary.json":
+        j = json.loads(text)
+        j.pop("wall_seconds", None)
+        if isinstance(j.get("rigidity"), dict):
+            j["rigidity"].pop("seconds", None)
+        return json.dumps(j, sort_keys=True)
+    if name == "checkpoint.json":
+        j = json.loads(text)
+        j["progress"].pop("wall_seconds", None)
+        for row in j["progress"]["trace"]:
+            row.pop("seconds", None)
+        return json.dumps(j, sort_keys=True)
+    return text
+bad = []
+for name in names:
+    pa, pb = os.path.join(a, name), os.path.join(b, name)
+    if not (os.path.isfile(pa) and os.path.isfile(pb)):
+        bad.append(f"{name} only in one folder")
+        continue
+    ta, tb = timeless(name, open(pa).read()), timeless(name, open(pb).read())
+    if ta != tb:
+        k = next(i for i in range(min(len(ta), len(tb)) + 1) if ta[i:i + 1] != tb[i:i + 1])
+        bad.append(f"{name} differs at character {k}: ...{ta[max(0, k - 40):k + 40]!r} vs ...{tb[max(0, k - 40):k + 40]!r}")
+if bad:
+    print("\n".join(bad))
+    sys.exit(1)
+PY
+}

@@ -56,9 +56,6 @@ killed="$work/killed"
 kill_after_rows $! "$killed" 4
 "$bin" decompress --resume "$killed" --quiet
 check '[ $? -eq 0 ]' "resume of a killed frictional run failed"
-cut -d, -f1-11 "$full/trace.csv" >"$work/t1"
-cut -d, -f1-11 "$killed/trace.csv" >"$work/t2"
-check 'cmp -s "$work/t1" "$work/t2"' "resumed frictional trace differs from the uninterrupted one"
-check 'cmp -s "$full/jammed.json" "$killed/jammed.json"' "resumed frictional jammed.json differs"
+same_outputs "$full" "$killed" && pass || fail "resumed frictional run differs from the uninterrupted one"
 
 finish cli_friction_test

@@ -24,32 +24,8 @@ expect() {
 
 expect 0 "" -- --help
 expect 0 "" -- decompress --help
-expect 2 "" -- frobnicate
-expect 2 "n must be at least 2, got 1" -- decompress --n 1 --out "$work/a"
-expect 2 "--n|n must" -- decompress --n -5 --out "$work/a"
-expect 2 "phi-init" -- decompress --phi-init 1.5 --out "$work/a"
-expect 2 "phi-init" -- decompress --phi-init 0 --out "$work/a"
-expect 2 "phi-init.*nan" -- decompress --phi-init nan --out "$work/a"
-expect 2 "mu" -- decompress --mu -1 --out "$work/a"
-expect 2 "mu.*nan|nan" -- decompress --mu nan --out "$work/a"
-expect 2 "dim" -- decompress --dim 4 --out "$work/a"
-expect 2 "minimiser.*newton" -- decompress --minimiser newton --out "$work/a"
-expect 2 "history.*sometimes" -- decompress --history sometimes --out "$work/a"
-expect 2 "reset=0" -- decompress --history reset=0 --out "$work/a"
-expect 2 "prep.*warm" -- decompress --prep warm --out "$work/a"
-expect 2 "seed" -- decompress --seed abc --out "$work/a"
-expect 2 "/proc" -- decompress --n 64 --dim 2 --out /proc/loosepack-test
-expect 2 "resume.*no checkpoint" -- decompress --resume "$work/nowhere"
-[ ! -e "$work/a" ] && pass || fail "a refused run created its output folder"
-
-# State files: malformed ones are refused naming the problem.
-printf '{"format": "loosepack-state/1", "dim": 3' >"$work/truncated.json"
-expect 2 "truncated.json" -- minimise "$work/truncated.json" --out "$work/o.json"
-expect 2 "missing.json" -- minimise "$work/missing.json" --out "$work/o.json"
-printf '{"format": "loosepack-state/1", "dim": 2, "box": [5, 5], "mu": 0, "diameters": [1, -1], "positions": [[1, 1], [3, 3]]}' >"$work/negative.json"
-expect 2 "diameters" -- minimise "$work/negative.json" --out "$work/o.json"
-expect 2 "" -- minimise "$scenes/s2d_086.json" --out "$work/o.json" --tol -1
-[ ! -e "$work/o.json" ] && pass || fail "a refused minimise wrote its output"
+# Bad input (flags, state files, checkpoints, output paths, memory) is catalogued in
+# cli_bad_input_test.sh; the refusals below need the run made here.
 
 # Minimise a shared scene and export it.
 expect 0 "" -- minimise "$scenes/s2d_086.json" --out "$work/relaxed.json" --report "$work/report.json" --quiet
@@ -76,17 +52,9 @@ expect 2 "already holds a run" -- decompress --dim 2 --n 64 --out "$run"
 expect 2 "do not pass --n" -- decompress --resume "$run" --n 10
 expect 0 "" -- decompress --resume "$run" --quiet
 
-# Kill a run mid-way, resume it, and compare with the uninterrupted run.
-killed="$work/killed"
-"$bin" decompress --dim 2 --n 64 --seed 3 --out "$killed" --quiet &
-kill_after_rows $! "$killed" 4
-expect 0 "" -- decompress --resume "$killed" --quiet
-cut -d, -f1-11 "$run/trace.csv" >"$work/t1"
-cut -d, -f1-11 "$killed/trace.csv" >"$work/t2"
-cmp -s "$work/t1" "$work/t2" && pass || fail "resumed trace differs from the uninterrupted one"
-cmp -s "$run/jammed.json" "$killed/jammed.json" && pass || fail "resumed jammed.json differs"
+# Killing and resuming runs, and repeating them bit for bit: cli_resume_test.sh.
 
-# Rigidity analysis: the jammed state of the run above, and states it must refuse.
+# Rigidity analysis: the jammed state of the run above and an unrelaxed scene.
 expect 0 "" -- analyse --help
 expect 0 "" -- analyse "$run/jammed.json" --json "$work/rigidity.json"
 grep -qE '"floppy_modes": 0,' "$work/rigidity.json" && pass || fail "jammed state has floppy modes"
@@ -98,14 +66,6 @@ done
 grep -qi "verdict" "$work/out" && pass || fail "analyse prints no table"
 expect 0 "" -- analyse "$scenes/s2d_086.json" --json "$work/random.json"
 grep -q '"verdict": "hypostatic"' "$work/random.json" && pass || fail "an unrelaxed random state is not hypostatic"
-expect 2 "missing.json" -- analyse "$work/missing.json"
-printf '{"format": "loosepack-state/1", "dim": 2, "box": [10, 10], "mu": 0, "diameters": [1, 1], "positions": [[1, 1], [5, 5]]}' >"$work/apart.json"
-expect 2 "no contacts" -- analyse "$work/apart.json"
-printf '{"format": "loosepack-state/1", "dim": 2, "box": [10, 10], "mu": 0, "diameters": [1, 1], "positions": [[1, 1], [1.9, 1]]}' >"$work/pair.json"
-expect 2 "rattler" -- analyse "$work/pair.json"
-printf '{"format": "loosepack-state/1", "dim": 2, "box": [10, 10], "mu": 0, "diameters": [1, 1], "positions": [[1, 1], [5, 5]], "contacts": [{"i": 0, "j": 1}]}' >"$work/listed.json"
-expect 2 "do not overlap" -- analyse "$work/listed.json"
-expect 2 "zero-tol" -- analyse "$run/jammed.json" --zero-tol -1
 
 # A frictional triangle of pressed discs: no rattlers with friction, one floppy mode.
 printf '{"format": "loosepack-state/1", "dim": 2, "box": [10, 10], "mu": 0.5, "diameters": [1, 1, 1], "positions": [[5.5196152422706632, 5], [4.7401923788646684, 5.45], [4.7401923788646684, 4.55]]}' >"$work/triangle.json"

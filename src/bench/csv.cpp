@@ -1,24 +1,17 @@
 // The CSV files of the benchmark suite.
 #include <algorithm>
-#include <fstream>
 #include <map>
+#include <string>
 #include <tuple>
 
 #include <fmt/format.h>
 
 #include "loosepack/bench/suite.hpp"
-#include "loosepack/core/errors.hpp"
+#include "loosepack/io/atomic_file.hpp"
 
 namespace loosepack::bench {
 
 namespace {
-
-std::ofstream open_csv(const std::filesystem::path& path, const char* header) {
-  std::ofstream f(path);
-  if (!f) throw InputError("bench: cannot write " + path.string());
-  f << header << '\n';
-  return f;
-}
 
 std::string termination(const RunResult& r) {
   return r.applicable ? std::string(minimise::to_string(r.summary.termination)) : "not_applicable";
@@ -46,7 +39,7 @@ std::string row(const RunResult& r, double wall) {
 }
 
 // One row per (scene, method): the first repeat's figures with the median wall time.
-void write_medians(const std::vector<RunResult>& runs, std::ofstream& f) {
+void write_medians(const std::vector<RunResult>& runs, std::string& f) {
   std::vector<std::pair<std::string, std::string>> order;
   std::map<std::pair<std::string, std::string>, std::vector<const RunResult*>> groups;
   for (const auto& r : runs) {
@@ -57,26 +50,31 @@ void write_medians(const std::vector<RunResult>& runs, std::ofstream& f) {
   for (const auto& key : order) {
     std::vector<double> walls;
     for (const auto* r : groups[key]) walls.push_back(r->wall_seconds);
-    f << row(*groups[key].front(), median(walls)) << '\n';
+    f += row(*groups[key].front(), median(walls)) + '\n';
   }
 }
 
 }  // namespace
 
 void write_csv(const SuiteResult& result, const std::filesystem::path& dir) {
+  // Each file whole or not at all (write_file_atomically), as every output of the CLI.
   std::filesystem::create_directories(dir);
-  auto runs = open_csv(dir / "runs.csv", (std::string("repeat,") + columns).c_str());
-  for (const auto& r : result.runs) runs << r.repeat << ',' << row(r, r.wall_seconds) << '\n';
-  auto summary = open_csv(dir / "summary.csv", columns);
+  std::string runs = std::string("repeat,") + columns + '\n';
+  for (const auto& r : result.runs) runs += fmt::format("{},{}\n", r.repeat, row(r, r.wall_seconds));
+  write_file_atomically(dir / "runs.csv", runs);
+  std::string summary = std::string(columns) + '\n';
   write_medians(result.runs, summary);
-  auto scaling = open_csv(dir / "scaling.csv", columns);
+  write_file_atomically(dir / "summary.csv", summary);
+  std::string scaling = std::string(columns) + '\n';
   write_medians(result.scaling, scaling);
-  auto traces = open_csv(dir / "traces.csv", "scene,method,seconds,force_evals,residual");
+  write_file_atomically(dir / "scaling.csv", scaling);
+  std::string traces = "scene,method,seconds,force_evals,residual\n";
   for (const auto& r : result.runs)
     if (r.repeat == 0)
       for (const auto& p : r.trace)
-        traces << fmt::format("{},{},{:.6g},{},{:.6g}\n", r.scene, r.method, p.seconds,
+        traces += fmt::format("{},{},{:.6g},{},{:.6g}\n", r.scene, r.method, p.seconds,
                               p.force_evals, p.residual);
+  write_file_atomically(dir / "traces.csv", traces);
 }
 
 }  // namespace loosepack::bench

@@ -7,9 +7,11 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "loosepack/core/memory_limit.hpp"
 #include "loosepack/io/atomic_file.hpp"
 #include "loosepack/io/state_json.hpp"
 #include "loosepack/rigidity/analyse.hpp"
+#include "run_folder.hpp"
 
 namespace loosepack::cli {
 namespace {
@@ -24,6 +26,10 @@ struct AnalyseArgs {
 template <int D>
 int run(const AnalyseArgs& a, const nlohmann::json& state) {
   const Packing<D> p = state_from_json<D>(state, a.input);
+  require_memory(baseline_bytes + rigidity_bytes(D, p.size(), p.frictional()) +
+                     protocol_bytes(D, p.size(), p.size() * max_contacts_per_particle(D), p.frictional()),
+                 fmt::format("analyse of {} ({} particles)", a.input, p.size()),
+                 "the sparse QR and LDL^T factors grow as N^(4/3) in 3D, N log N in 2D");
   const rigidity::RigidityReport report = rigidity::analyse_rigidity(p, a.options);
   if (!a.json.empty()) {
     nlohmann::json out = rigidity::to_json(report);
@@ -50,6 +56,7 @@ Command add_analyse(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_flag("--quiet", args->quiet, "Print nothing on success");
   auto run_it = [args]() -> int {
+    if (!args->json.empty()) ensure_writable_file(args->json, "--json");
     const auto state = read_json_file(args->input);
     const int dim = read_state_dimension(state, args->input);
     return dim == 2 ? run<2>(*args, state) : run<3>(*args, state);

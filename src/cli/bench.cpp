@@ -13,6 +13,7 @@
 #include "loosepack/bench/suite.hpp"
 #include "loosepack/core/errors.hpp"
 #include "loosepack/io/atomic_file.hpp"
+#include "run_folder.hpp"
 
 #ifndef LOOSEPACK_SCENES_DIR
 #define LOOSEPACK_SCENES_DIR "data/scenes"
@@ -54,10 +55,7 @@ int run(const BenchArgs& a) {
   if (a.repeats == 0 || a.repeats < -1) throw InputError(fmt::format("--repeats must be >= 1, got {}", a.repeats));
   if (!std::filesystem::is_directory(a.scenes))
     throw InputError(fmt::format("--scenes: no such folder '{}'", a.scenes));
-  std::error_code ec;
-  std::filesystem::create_directories(a.out, ec);
-  if (ec || !std::filesystem::is_directory(a.out))
-    throw InputError(fmt::format("--out: cannot create folder '{}'", a.out));
+  ensure_writable_folder(a.out);
 
   bench::SuiteConfig config;
   config.quick = a.quick;

@@ -1,8 +1,15 @@
 // loosepack decompress: the jamming point of a random packing (DESIGN.md sections 4, 6).
+#include <charconv>
 #include <chrono>
+#include <climits>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <new>
 #include <string>
+#include <csignal>
+#include <cerrno>
+#include <cstdlib>
 #include <unistd.h>
 
 #include <fmt/format.h>
@@ -13,6 +20,7 @@
 #include "loosepack/analysis/force_distributions.hpp"
 #include "loosepack/analysis/rattlers.hpp"
 #include "loosepack/core/errors.hpp"
+#include "loosepack/core/memory_limit.hpp"
 #include "loosepack/io/atomic_file.hpp"
 #include "loosepack/io/packing_output.hpp"
 #include "loosepack/io/state_json.hpp"
@@ -24,6 +32,81 @@ namespace loosepack::cli {
 namespace {
 
 namespace fs = std::filesystem;
+
+// Refuses, before anything is allocated or written, an N beyond the index range or a run
+// that cannot fit in the memory free now.
+void require_resources(const DecompressionConfig& c) {
+  const bool frictional = c.mu > 0.0;
+  const double need = decompression_bytes(c.dim, c.n, frictional);
+  require_memory(need,
+                 fmt::format("decompress --dim {} --n {}{}", c.dim, c.n, frictional ? " with friction" : ""),
+                 fmt::format("{} per particle, at most {} contacts per particle",
+                             format_bytes(need / c.n), max_contacts_per_particle(c.dim)));
+  if (c.n > max_particles)
+    throw InputError(fmt::format("n must be at most {} (int indices of the neighbour list), got {}",
+                                 max_particles, c.n));
+}
+
+// Whole numbers only; beyond int the message says so instead of "could not convert".
+CLI::Validator particle_count() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        long long v = 0;
+        const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+        if (ec == std::errc::result_out_of_range || (ec == std::errc() && end == s.data() + s.size() && v > INT_MAX))
+          return fmt::format("{} is more than the largest supported N, {}", s, max_particles);
+        if (ec != std::errc() || end != s.data() + s.size())
+          return fmt::format("expected a whole number of particles, got '{}'", s);
+        return {};
+      },
+      "N");
+}
+
+// Unsigned 64-bit, and a leading minus refused: the conversion would wrap it around.
+CLI::Validator seed_value() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        std::uint64_t v = 0;
+        const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+        if (ec != std::errc() || end != s.data() + s.size())
+          return fmt::format("expected a whole number in [0, 2^64 - 1], got '{}'", s);
+        return {};
+      },
+      "SEED");
+}
+
+// A SIGKILL during write_file_atomically leaves its temporary file (.NAME.tmp-PID-K) behind;
+// those of processes that are gone are removed when the run resumes.
+void remove_stale_temporaries(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const auto at = name.rfind(".tmp-");
+    if (name.empty() || name[0] != '.' || at == std::string::npos) continue;
+    const long pid = std::atol(name.c_str() + at + 5);
+    if (pid > 0 && pid != static_cast<long>(::getpid()) && ::kill(static_cast<pid_t>(pid), 0) != 0 &&
+        errno == ESRCH)
+      fs::remove(entry.path(), ec);
+  }
+}
+
+// The rigidity report of the last state for summary.json, skipped with a note when its
+// sparse factors would not fit: finished work is never lost to the add-on.
+template <int D>
+nlohmann::json rigidity_summary(const Packing<D>& p) {
+  const double need = rigidity_bytes(D, p.size(), p.frictional());
+  if (const auto free = available_memory_bytes(); free && need > *free)
+    return {{"error", fmt::format("skipped: the analysis needs about {}, {} is available; run "
+                                  "loosepack analyse on jammed.json on a larger machine",
+                                  format_bytes(need), format_bytes(*free))}};
+  try {
+    return rigidity::to_json(rigidity::analyse_rigidity(p));
+  } catch (const InputError& e) {
+    return {{"error", e.what()}};
+  } catch (const std::bad_alloc&) {
+    return {{"error", "skipped: out of memory in the analysis"}};
+  }
+}
 
 struct DecompressArgs {
   DecompressionConfig config;
@@ -162,6 +245,9 @@ int run(const DecompressArgs& args, const DecompressionConfig& config, const fs:
   DecompressionProgress<D> progress;
   if (resuming) {
     progress = progress_from_checkpoint<D>(read_json_file(checkpoint_path), checkpoint_path.string());
+    if (progress.jammed.size() != config.n)
+      throw InputError(fmt::format("{}: the state has {} particles but the config says n = {}",
+                                   checkpoint_path.string(), progress.jammed.size(), config.n));
     if (!args.quiet)
       fmt::print(stderr, "resuming {} at step {} (phi {:.8f})\n", dir.string(),
                  progress.trace.back().step, progress.trace.back().measures.phi);
@@ -194,11 +280,7 @@ int run(const DecompressArgs& args, const DecompressionConfig& config, const fs:
     write_file_atomically(dir / name, csv);
   nlohmann::json summary = summary_json(config, result);
   // The rigidity of the last jammed state (DESIGN.md section 5), as `loosepack analyse`.
-  try {
-    summary["rigidity"] = rigidity::to_json(rigidity::analyse_rigidity(progress.jammed));
-  } catch (const InputError& e) {
-    summary["rigidity"] = {{"error", e.what()}};
-  }
+  summary["rigidity"] = rigidity_summary(progress.jammed);
   write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
   fmt::print("phi_c = {:.6f} +- {:.1e}\nz_c   = {:.4f} +- {:.1e}\n", result.fit.phi_c,
              result.fit.phi_c_err, result.fit.z_c, result.fit.z_c_err);
@@ -220,9 +302,11 @@ Command add_decompress(CLI::App& app) {
   auto& c = args->config;
   CLI::App* sub = app.add_subcommand("decompress", "Find the jamming point of a random packing by decompression");
   sub->add_option("--dim", c.dim, "Dimension, 2 or 3")->capture_default_str();
-  sub->add_option("--n", c.n, "Number of particles")->capture_default_str();
+  sub->add_option("--n", c.n, "Number of particles")->capture_default_str()->check(particle_count());
   sub->add_option("--mu", c.mu, "Friction coefficient")->capture_default_str();
-  sub->add_option("--seed", c.seed, "Random seed of the initial positions")->capture_default_str();
+  sub->add_option("--seed", c.seed, "Random seed of the initial positions")
+      ->capture_default_str()
+      ->check(seed_value());
   sub->add_option("--phi-init", c.phi_init, "Packing fraction of the over-compressed start (default 0.65 in 3D, 0.86 in 2D)");
   sub->add_option("--prep", c.prep, "Preparation: frictionless or frictional")->capture_default_str();
   sub->add_option("--history", c.history, "Contact history: static, reset=K or none")->capture_default_str();
@@ -270,7 +354,12 @@ Command add_decompress(CLI::App& app) {
       } catch (const nlohmann::json::exception& e) {
         throw InputError(fmt::format("{}: malformed checkpoint: {}", checkpoint.string(), e.what()));
       }
+      // A hand-edited or foreign checkpoint is held to the rules of a new run.
+      std::string why;
+      if (!config.is_valid(&why)) throw InputError(fmt::format("{}: {}", checkpoint.string(), why));
+      require_resources(config);
       ensure_writable_folder(dir);
+      remove_stale_temporaries(dir);
     } else {
       using minimise::Method;
       const auto method = minimise::parse_method(a.minimiser);
@@ -295,6 +384,7 @@ Command add_decompress(CLI::App& app) {
             a.minimiser, config.mu));
       std::string why;
       if (!config.is_valid(&why)) throw InputError(why);
+      require_resources(config);
       if (a.out.empty()) {
         dir = fresh_folder(fs::path("runs") / fmt::format("{}d-n{}-mu{}-seed{}", config.dim, config.n,
                                                           mu_label(config.mu), config.seed));
@@ -310,6 +400,7 @@ Command add_decompress(CLI::App& app) {
         }
       }
       ensure_writable_folder(dir);
+      if (resuming) remove_stale_temporaries(dir);
       if (!resuming) write_file_atomically(dir / "run.json", config_to_json(config).dump(2) + "\n");
     }
     return config.dim == 2 ? run<2>(a, config, dir, resuming) : run<3>(a, config, dir, resuming);

@@ -4,6 +4,7 @@
 #include "commands.hpp"
 #include "loosepack/io/state_json.hpp"
 #include "loosepack/io/xyz.hpp"
+#include "run_folder.hpp"
 
 namespace loosepack::cli {
 
@@ -14,6 +15,7 @@ Command add_export(CLI::App& app) {
   sub->add_option("state", *input, "Input state (loosepack-state/1 JSON)")->required();
   sub->add_option("--xyz", *xyz, "Output extended-XYZ file")->required();
   auto run_it = [input, xyz]() -> int {
+    ensure_writable_file(*xyz, "--xyz");
     const auto state = read_json_file(*input);
     if (read_state_dimension(state, *input) == 2)
       write_xyz(*xyz, state_from_json<2>(state, *input));

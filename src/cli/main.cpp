@@ -24,7 +24,11 @@ int main(int argc, char** argv) {
   } catch (const CLI::Success& e) {
     return app.exit(e);  // --help, --version
   } catch (const CLI::ParseError& e) {
-    fmt::print(stderr, "loosepack: bad input: {}\n", e.what());
+    // CLI11 says only "A subcommand is required" for a misspelt one; name it.
+    if (app.get_subcommands().empty() && argc > 1 && argv[1][0] != '-')
+      fmt::print(stderr, "loosepack: bad input: unknown subcommand '{}'\n", argv[1]);
+    else
+      fmt::print(stderr, "loosepack: bad input: {}\n", e.what());
     fmt::print(stderr, "see 'loosepack --help' or 'loosepack SUBCOMMAND --help'\n");
     return 2;
   }

@@ -8,11 +8,13 @@
 
 #include "commands.hpp"
 #include "loosepack/core/errors.hpp"
+#include "loosepack/core/memory_limit.hpp"
 #include "loosepack/energy/system.hpp"
 #include "loosepack/io/atomic_file.hpp"
 #include "loosepack/io/packing_output.hpp"
 #include "loosepack/io/state_json.hpp"
 #include "loosepack/minimise/minimise.hpp"
+#include "run_folder.hpp"
 
 namespace loosepack::cli {
 namespace {
@@ -40,6 +42,10 @@ minimise::Summary relax(Packing<D>& p, minimise::Method method, const minimise::
 template <int D>
 int run(const MinimiseArgs& a, const nlohmann::json& state, minimise::Method method) {
   Packing<D> p = state_from_json<D>(state, a.input);
+  require_memory(baseline_bytes + protocol_bytes(D, p.size(), p.size() * max_contacts_per_particle(D),
+                                                 p.frictional()),
+                 fmt::format("minimise of {} ({} particles)", a.input, p.size()),
+                 "state, neighbour list, minimiser and output");
   const auto summary = p.frictional() ? relax<D, SpringTangential>(p, method, a.options)
                                       : relax<D, NoTangential>(p, method, a.options);
   write_packing_state(a.output, p);
@@ -85,6 +91,9 @@ Command add_minimise(CLI::App& app) {
       throw InputError(fmt::format("--minimiser must be fire, cg or lbfgs, got '{}'", args->minimiser));
     std::string why;
     if (!args->options.is_valid(&why)) throw InputError(why);
+    // Outputs are checked before the work, so a bad path never leaves half the outputs.
+    ensure_writable_file(args->output, "--out");
+    if (!args->report.empty()) ensure_writable_file(args->report, "--report");
     const auto state = read_json_file(args->input);
     const int dim = read_state_dimension(state, args->input);
     return dim == 2 ? run<2>(*args, state, *method) : run<3>(*args, state, *method);

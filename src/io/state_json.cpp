@@ -20,6 +20,7 @@
 #include <fmt/format.h>
 
 #include "loosepack/core/errors.hpp"
+#include "loosepack/core/memory_limit.hpp"
 #include "loosepack/io/atomic_file.hpp"
 
 namespace loosepack {
@@ -295,6 +296,9 @@ json read_json_file(const fs::path& path) {
     throw InputError(fmt::format("{}: no such file", name));
   if (status.type() == fs::file_type::directory)
     throw InputError(fmt::format("{}: is a folder, expected a JSON file", name));
+  if (const auto size = fs::file_size(path, ec); !ec)
+    require_memory(json_parse_bytes(static_cast<double>(size)), fmt::format("reading {}", name),
+                   fmt::format("{} of JSON text", format_bytes(static_cast<double>(size))));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot open for reading ({})", name, std::strerror(errno)));
   const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -323,7 +327,10 @@ json read_json_file(const fs::path& path) {
       what = what.substr(cut + 2);
     throw InputError(fmt::format("{}: not valid JSON (byte {}): {}", name, e.byte, what));
   } catch (const json::exception& e) {
-    throw InputError(fmt::format("{}: not valid JSON: {}", name, e.what()));
+    std::string what = e.what();  // e.g. a number overflow, 1e999
+    if (const auto cut = what.find("] "); what.starts_with("[json.exception") && cut != std::string::npos)
+      what = what.substr(cut + 2);
+    throw InputError(fmt::format("{}: not valid JSON: {}", name, what));
   }
 }
 

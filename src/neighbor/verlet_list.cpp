@@ -24,8 +24,12 @@ inline void fold(double x, double side, double& folded, double& image) {
 
 template <int D>
 bool CellList<D>::build(const Box<D>& box, const ListParticle<D>* particles, int n, double cutoff) {
-  per_side_ = static_cast<int>(std::floor(box.side / cutoff));
-  if (per_side_ < 3) return false;
+  // A dilute scene in a huge box would ask for more cells than particles (or overflow int):
+  // cells larger than the cut-off stay correct, so their count is capped at about 4 n.
+  const double fit = std::floor(box.side / cutoff);
+  const double cap = std::max(3.0, std::ceil(std::pow(4.0 * std::max(n, 1), 1.0 / D)));
+  if (!(fit >= 3.0)) return false;
+  per_side_ = static_cast<int>(std::min(fit, cap));
   int cells = 1;
   for (int k = 0; k < D; ++k) cells *= per_side_;
   const auto count = static_cast<std::size_t>(n);

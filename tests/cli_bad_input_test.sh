@@ -1,0 +1,191 @@
+#!/usr/bin/env bash
+# The bad-input catalogue: every case must exit 2 (not 1, not a crash) with a message
+# matching its pattern (the bad value or flag), within 20 s, and leave its output folder
+# exactly as it was (no partial or temporary files). One line per case.
+# Refusals that need a finished run (--out reuse, flags with --resume) are in cli_test.sh;
+# --kt-ratio in cli_friction_test.sh; bench --repeats/--scenes in cli_bench_test.sh.
+# Usage: cli_bad_input_test.sh LOOSEPACK_BINARY
+set -uo pipefail
+bin=$1
+source "$(dirname "$0")/cli_common.sh"
+in="$work/in"
+out="$work/out"
+mkdir -p "$in"
+
+# Lists every file under a folder with its checksum (hidden temporaries included).
+snapshot() { (cd "$1" && find . -mindepth 1 -printf '%p %s\n' | sort && find . -type f -exec md5sum {} + | sort); }
+
+# c NAME PATTERN ARGS...: loosepack ARGS exits 2, stderr matches PATTERN (an ERE, any case),
+# and $out (empty) is left empty. Bash builtins only around the call: forks are slow on a
+# loaded machine.
+shopt -s nullglob dotglob nocasematch
+mkdir -p "$out"
+c() {
+  local name=$1 pattern=$2 message="" left
+  shift 2
+  timeout 20 "$bin" "$@" >"$work/stdout" 2>"$work/err"
+  local got=$?
+  read -r -d '' message <"$work/err"
+  left=("$out"/*)
+  if [ "$got" -ne 2 ]; then
+    fail "$name: exited $got, expected 2: ${message:0:300}"
+  elif ! [[ $message =~ $pattern ]]; then
+    fail "$name: stderr does not match '$pattern': ${message:0:300}"
+  elif [ ${#left[@]} -ne 0 ]; then
+    fail "$name: left files in the output folder: ${left[*]}"
+    rm -rf "${left[@]}"
+  else
+    pass
+  fi
+}
+
+# s NAME PATTERN READER JSON: the state JSON (one line) fed to `loosepack READER`.
+s() {
+  local name=$1 pattern=$2 reader=$3
+  printf '%s' "$4" >"$in/$name.json"
+  case $reader in
+    minimise) c "$name" "$pattern" minimise "$in/$name.json" --out "$out/o.json" --report "$out/r.json" --quiet ;;
+    analyse) c "$name" "$pattern" analyse "$in/$name.json" --json "$out/a.json" --quiet ;;
+    export) c "$name" "$pattern" export "$in/$name.json" --xyz "$out/o.xyz" ;;
+  esac
+}
+
+F='"format": "loosepack-state/1"'
+ok2="$F, \"dim\": 2, \"box\": [10, 10], \"mu\": 0"
+two='"diameters": [1, 1], "positions": [[1, 1], [1.9, 1]]'
+printf '{%s, %s}' "$ok2" "$two" >"$in/pair.json"
+: >"$in/empty.json"
+
+# --- command line ---------------------------------------------------------------------
+c unknown-subcommand   'frobnicate'                   frobnicate
+c unknown-flag         'frobnicate'                   decompress --frobnicate 3 --out "$out/run"
+c missing-value        '--n'                          decompress --out "$out/run" --n
+c n-too-small          'n must be at least 2, got 1'  decompress --n 1 --out "$out/run"
+c n-negative           'got -5'                       decompress --n -5 --out "$out/run"
+c n-not-integer        "got '1.5'"                    decompress --n 1.5 --out "$out/run"
+c n-beyond-int         '3000000000'                   decompress --n 3000000000 --out "$out/run"
+c n-beyond-int64       '99999999999999999999999'      decompress --n 99999999999999999999999 --out "$out/run"
+c n-beyond-memory      'needs about .* TB.*only .* available' decompress --dim 2 --n 2000000000 --out "$out/run"
+c n-beyond-memory-3d   'needs about .*B.*available'   decompress --dim 3 --n 90000000 --mu 0.5 --out "$out/run"
+c dim-4                'dim must be 2 or 3, got 4'    decompress --dim 4 --out "$out/run"
+c dim-text             'dim.*two|two.*dim'            decompress --dim two --out "$out/run"
+c phi-init-above-1     'phi-init.*1.5'                decompress --phi-init 1.5 --out "$out/run"
+c phi-init-zero        'phi-init.*got 0'              decompress --phi-init 0 --out "$out/run"
+c phi-init-nan         'phi-init.*nan'                decompress --phi-init nan --out "$out/run"
+c mu-negative          'mu must be >= 0, got -1'      decompress --mu -1 --out "$out/run"
+c mu-nan               'mu.*nan'                      decompress --mu nan --out "$out/run"
+c mu-inf               'mu.*inf'                      decompress --mu inf --out "$out/run"
+c tol-nan              'tol.*nan'                     decompress --tol nan --out "$out/run"
+c resolution-zero      'resolution.*got 0'            decompress --resolution 0 --out "$out/run"
+c max-evals-zero       'max_force_evals.*got 0'       decompress --max-evals 0 --out "$out/run"
+c seed-negative        "seed.*'-1'"                   decompress --seed -1 --out "$out/run"
+c seed-text            "seed.*'abc'"                  decompress --seed abc --out "$out/run"
+c seed-beyond-uint64   '18446744073709551616'         decompress --seed 18446744073709551616 --out "$out/run"
+c minimiser-unknown    'minimiser.*newton'            decompress --minimiser newton --out "$out/run"
+c history-unknown      'history.*sometimes'           decompress --history sometimes --out "$out/run"
+c history-reset-0      'reset=0'                      decompress --history reset=0 --out "$out/run"
+c prep-unknown         'prep.*warm'                   decompress --prep warm --out "$out/run"
+c friction-with-cg     'minimiser cg with --mu 0.5'   decompress --mu 0.5 --minimiser cg --out "$out/run"
+c out-unwritable       '/proc/loosepack-test'         decompress --dim 2 --n 32 --out /proc/loosepack-test
+c out-under-a-file     'pair.json/run'                decompress --dim 2 --n 32 --out "$in/pair.json/run"
+c resume-nowhere       'resume.*no checkpoint'        decompress --resume "$work/nowhere"
+c minimise-tol         'tol.*-1'                      minimise "$in/pair.json" --out "$out/o.json" --tol -1
+c minimise-minimiser   'minimiser.*simplex'           minimise "$in/pair.json" --out "$out/o.json" --minimiser simplex
+c minimise-out-proc    '--out /proc/o.json'           minimise "$in/pair.json" --out /proc/o.json
+c minimise-report-proc '--report /proc/r.json'        minimise "$in/pair.json" --out "$out/o.json" --report /proc/r.json
+c minimise-out-folder  'is a folder'                  minimise "$in/pair.json" --out "$out"
+c analyse-json-nowhere "--json $work/nowhere/a.json"  analyse "$in/pair.json" --json "$work/nowhere/a.json"
+c analyse-zero-tol     'zero-tol'                     analyse "$in/pair.json" --zero-tol -1
+c export-xyz-proc      '--xyz /proc/o.xyz'            export "$in/pair.json" --xyz /proc/o.xyz
+c export-no-xyz        '--xyz'                        export "$in/pair.json"
+c bench-out-proc       '/proc/bench'                  bench --quick --out /proc/bench
+
+# --- state files (the reader is varied: minimise, analyse, export) -----------------------
+c state-missing-file   'missing.json: no such file'   minimise "$in/missing.json" --out "$out/o.json"
+c state-is-folder      'is a folder'                  analyse "$in" --json "$out/a.json"
+c state-empty          'empty.json: not valid JSON'   export "$in/empty.json" --xyz "$out/o.xyz"
+s truncated            'truncated.json: not valid JSON' minimise "{$F, \"dim\": 3"
+s not-json             'not valid JSON'               analyse   "{$ok2, $two,}"
+s nan-literal          'not valid JSON'               export    "{$ok2, \"diameters\": [1, NaN], \"positions\": [[1, 1], [1.9, 1]]}"
+s top-level-array      'top level is .*expected a JSON object' minimise "[1, 2]"
+s wrong-format         'format is "loosepack-state/2"' export   '{"format": "loosepack-state/2", "dim": 2}'
+s missing-positions    'missing field "positions"'    minimise  "{$ok2, \"diameters\": [1, 1]}"
+s missing-mu           'missing field "mu"'           analyse   "{$F, \"dim\": 2, \"box\": [10, 10], $two}"
+s extra-field          'unknown field "velocities"'   export    "{$ok2, $two, \"velocities\": [[0, 0], [0, 0]]}"
+s extra-contact-field  'unknown field "age"'          minimise  "{$ok2, $two, \"contacts\": [{\"i\": 0, \"j\": 1, \"age\": 3}]}"
+s duplicate-key        'key "mu" appears twice'       analyse   "{$ok2, \"mu\": 0.5, $two}"
+s mu-as-string         'mu is "0.5" \(a string\)'     minimise  "{$F, \"dim\": 2, \"box\": [10, 10], \"mu\": \"0.5\", $two}"
+s dim-as-float         'dim is 2.5'                   export    "{$F, \"dim\": 2.5, \"box\": [10, 10], \"mu\": 0, $two}"
+s dim-4                'dim is 4'                     analyse   "{$F, \"dim\": 4, \"box\": [10, 10], \"mu\": 0, $two}"
+s position-3-in-2d     'positions\[1\] has 3 components, expected 2' minimise "{$ok2, \"diameters\": [1, 1], \"positions\": [[1, 1], [1.9, 1, 0]]}"
+s box-3-in-2d          'box has 3 entries, expected 2' export   "{$F, \"dim\": 2, \"box\": [10, 10, 10], \"mu\": 0, $two}"
+s box-not-square       'box must be square'           analyse   "{$F, \"dim\": 2, \"box\": [10, 11], \"mu\": 0, $two}"
+s box-zero             'box\[0\] is 0'                minimise  "{$F, \"dim\": 2, \"box\": [0, 0], \"mu\": 0, $two}"
+s box-negative         'box\[0\] is -10'              export    "{$F, \"dim\": 2, \"box\": [-10, -10], \"mu\": 0, $two}"
+s box-inf              "1e999"              analyse   "{$F, \"dim\": 2, \"box\": [1e999, 1e999], \"mu\": 0, $two}"
+s diameter-negative    'diameters\[1\] is -1'         minimise  "{$ok2, \"diameters\": [1, -1], \"positions\": [[1, 1], [3, 3]]}"
+s diameter-zero        'diameters\[0\] is 0'          export    "{$ok2, \"diameters\": [0, 1], \"positions\": [[1, 1], [3, 3]]}"
+s diameter-null        'diameters\[0\] is null'       analyse   "{$ok2, \"diameters\": [null, 1], \"positions\": [[1, 1], [3, 3]]}"
+s one-particle         'diameters has 1 entry'        minimise  "{$ok2, \"diameters\": [1], \"positions\": [[1, 1]]}"
+s count-mismatch       'positions has 1 entry but diameters has 2' export "{$ok2, \"diameters\": [1, 1], \"positions\": [[1, 1]]}"
+s position-inf         "'-1e999'"                     analyse   "{$ok2, \"diameters\": [1, 1], \"positions\": [[1, 1], [-1e999, 1]]}"
+s position-far-away    'positions\[1\]\[1\] is 1e\+300' minimise "{$ok2, \"diameters\": [1, 1], \"positions\": [[1, 1], [1, 1e300]]}"
+s mu-negative          'mu is -0.5'                   export    "{$F, \"dim\": 2, \"box\": [10, 10], \"mu\": -0.5, $two}"
+s kn-zero              'kn is 0'                      minimise  "{$ok2, \"kn\": 0, $two}"
+s contact-out-of-range 'contacts\[0\].j is 7'         analyse   "{$ok2, $two, \"contacts\": [{\"i\": 0, \"j\": 7}]}"
+s contact-negative     'contacts\[0\].i is -1'        minimise  "{$ok2, $two, \"contacts\": [{\"i\": -1, \"j\": 1}]}"
+s contact-self         'i = j = 1'                    export    "{$ok2, $two, \"contacts\": [{\"i\": 1, \"j\": 1}]}"
+s contact-reversed     'i = 1 > j = 0'                analyse   "{$ok2, $two, \"contacts\": [{\"i\": 1, \"j\": 0}]}"
+s contact-duplicate    'repeats contacts\[0\]'        minimise  "{$ok2, $two, \"contacts\": [{\"i\": 0, \"j\": 1}, {\"i\": 0, \"j\": 1}]}"
+s contact-apart        'do not overlap'               analyse   "{$ok2, \"diameters\": [1, 1], \"positions\": [[1, 1], [5, 5]], \"contacts\": [{\"i\": 0, \"j\": 1}]}"
+s contact-spring-3d    'contacts\[0\].spring has 3 components' export "{$F, \"dim\": 2, \"box\": [10, 10], \"mu\": 0.5, $two, \"contacts\": [{\"i\": 0, \"j\": 1, \"spring\": [0, 0, 0]}]}"
+s contact-sliding-text 'sliding is "yes"'             minimise  "{$ok2, $two, \"contacts\": [{\"i\": 0, \"j\": 1, \"sliding\": \"yes\"}]}"
+s analyse-no-contacts  'no contacts'                  analyse   "{$ok2, \"diameters\": [1, 1], \"positions\": [[1, 1], [5, 5]]}"
+s analyse-all-rattlers 'rattler'                      analyse   "{$ok2, $two}"
+
+# --- checkpoints: a finished 2D N = 32 run, copied and damaged; resume must refuse it and
+# leave the run folder as it was.
+base="$work/base"
+"$bin" decompress --dim 2 --n 32 --seed 5 --out "$base" --quiet >/dev/null 2>&1 || fail "setup run failed"
+# r NAME PATTERN PYTHON: a copy of the run whose checkpoint PYTHON damages (it edits ck, the
+# checkpoint's JSON, or sets text, its raw text). The copies are made in one python run.
+names=() patterns=() edits=()
+r() { names+=("$1"); patterns+=("$2"); edits+=("$3"); }
+r ck-truncated      'checkpoint.json: not valid JSON' 'text = json.dumps(ck)[:500]'
+r ck-format         'not a loosepack-checkpoint'      'ck["format"] = "other/1"'
+r ck-n-negative     'n must be at least 2, got -3'    'ck["config"]["n"] = -3'
+r ck-dim            'dim must be 2 or 3, got 7'       'ck["config"]["dim"] = 7'
+r ck-n-vs-state     'state has 32 particles'          'ck["config"]["n"] = 40'
+r ck-n-huge         'needs about .*available'         'ck["config"]["n"] = 2000000000'
+r ck-state-diameter 'diameters\[3\] is -1'            'ck["state"]["diameters"][3] = -1'
+r ck-trace-type     'trace'                           'ck["progress"]["trace"] = "none"'
+
+python3 - "$base" "$work" "${names[@]}" -- "${edits[@]}" <<'PY' || fail "could not damage the checkpoints"
+import json, shutil, sys
+base, work, rest = sys.argv[1], sys.argv[2], sys.argv[3:]
+cut = rest.index("--")
+for name, edit in zip(rest[:cut], rest[cut + 1:]):
+    folder = f"{work}/{name}"
+    shutil.copytree(base, folder)
+    env = {"ck": json.load(open(f"{folder}/checkpoint.json")), "text": None, "json": json}
+    exec(edit, env)
+    open(f"{folder}/checkpoint.json", "w").write(env["text"] if env["text"] is not None else json.dumps(env["ck"]))
+PY
+for k in "${!names[@]}"; do
+  name=${names[$k]} dir="$work/${names[$k]}"
+  before=$(snapshot "$dir")
+  timeout 20 "$bin" decompress --resume "$dir" --quiet >"$work/stdout" 2>"$work/err"
+  got=$?
+  read -r -d '' message <"$work/err"
+  if [ "$got" -ne 2 ]; then
+    fail "$name: resume exited $got, expected 2: ${message:0:300}"
+  elif ! [[ $message =~ ${patterns[$k]} ]]; then
+    fail "$name: stderr does not match '${patterns[$k]}': ${message:0:300}"
+  elif [ "$before" != "$(snapshot "$dir")" ]; then
+    fail "$name: resume changed the run folder"
+  else
+    pass
+  fi
+done
+
+finish cli_bad_input_test

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Lossless resume and reproducibility of `loosepack decompress` (2D, N = 64):
+# - the same command twice gives the same files, byte for byte apart from the timing
+#   fields (same_outputs in cli_common.sh names them: trace.csv `seconds`, summary.json
+#   `wall_seconds` and `rigidity.seconds`, checkpoint.json `wall_seconds` and row `seconds`);
+# - a run SIGKILLed at a random accepted step, resumed, killed again at a later random step
+#   and resumed to the end gives the same files as the uninterrupted run, under the same
+#   exception; and a kill leaves only complete files (the checkpoint always parses).
+# The kill points come from LOOSEPACK_TEST_SEED (random when unset, and printed), so a
+# failure can be replayed: LOOSEPACK_TEST_SEED=S ctest -R cli_resume.
+# OPENBLAS_NUM_THREADS=1: BLAS threads change the last digits of rigidity.lowest_eigenvalue.
+# Usage: cli_resume_test.sh LOOSEPACK_BINARY
+set -uo pipefail
+bin=$1
+source "$(dirname "$0")/cli_common.sh"
+export OPENBLAS_NUM_THREADS=1
+check() { if eval "$1"; then pass; else fail "$2"; fi; }
+run=(decompress --dim 2 --n 64 --seed 3 --quiet)
+
+"$bin" "${run[@]}" --out "$work/a" >/dev/null
+check '[ $? -eq 0 ]' "reference run failed"
+"$bin" "${run[@]}" --out "$work/b" >/dev/null
+same_outputs "$work/a" "$work/b" && pass || fail "the same command twice gives different files"
+rows=$(($(wc -l <"$work/a/trace.csv") - 1))
+
+seed=${LOOSEPACK_TEST_SEED:-$((RANDOM * 32768 + RANDOM))}
+RANDOM=$seed
+first=$((1 + RANDOM % (rows / 2)))
+second=$((first + 1 + RANDOM % (rows - first - 1)))
+echo "cli_resume: kills after accepted steps $first and $second of $rows (LOOSEPACK_TEST_SEED=$seed)"
+
+killed="$work/killed"
+"$bin" "${run[@]}" --out "$killed" 2>/dev/null >/dev/null &
+kill_after_rows $! "$killed" $((first + 2))
+reached=$(($(wc -l <"$killed/trace.csv") - 1))
+echo "cli_resume: first kill with $reached accepted steps written"
+check 'python3 -c "import json, sys; json.load(open(sys.argv[1]))" "$killed/checkpoint.json"' \
+  "checkpoint.json after a SIGKILL does not parse"
+check '[ ! -e "$killed/summary.json" ]' "a killed run wrote summary.json (it finished before the kill; seed $seed)"
+
+"$bin" decompress --resume "$killed" --quiet 2>/dev/null >/dev/null &
+kill_after_rows $! "$killed" $((second + 2))
+echo "cli_resume: second kill with $(($(wc -l <"$killed/trace.csv") - 1)) accepted steps written"
+stale=("$killed"/.*.tmp-*)
+[ -e "${stale[0]}" ] && echo "cli_resume: the kills left ${#stale[@]} temporary files"
+
+"$bin" decompress --resume "$killed" --quiet >/dev/null
+check '[ $? -eq 0 ]' "the last resume failed (seed $seed)"
+check '[ -z "$(find "$killed" -name ".*.tmp-*")" ]' "a resume left temporary files of the killed sessions"
+same_outputs "$work/a" "$killed" && pass ||
+  fail "resumed run differs from the uninterrupted one (LOOSEPACK_TEST_SEED=$seed)"
+
+finish cli_resume_test
