@@ -40,7 +40,8 @@ TEST_CASE("memory estimates lie above the measured peaks", "[memory]") {
   CHECK(rigidity_bytes(3, 1024, false) >= 22e6);
   CHECK(rigidity_bytes(3, 8192, false) >= 275e6);
   CHECK(rigidity_bytes(3, 16384, false) >= 0.8e9);
-  CHECK(rigidity_bytes(3, 1024, true) >= 24e6);  // data/scenes/f3d_mu0.1.json
+  CHECK(rigidity_bytes(3, 1024, true) >= 24e6);   // data/scenes/f3d_mu0.1.json
+  CHECK(rigidity_bytes(3, 8192, true) >= 0.88e9);  // the same tiled 2 x 2 x 2
   CHECK(rigidity_bytes(2, 16384, false) >= 60e6);
   CHECK(rigidity_bytes(2, 65536, false) >= 251e6);
   // loosepack minimise of a 3D N = 16384 state listing 54,817 contacts: 130 MB.

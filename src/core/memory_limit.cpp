@@ -48,12 +48,12 @@ double protocol_bytes(int dim, double n, double contacts, bool frictional) {
 double rigidity_bytes(int dim, double n, bool frictional) {
   // Fitted over measured peaks of `loosepack analyse` (OPENBLAS_NUM_THREADS=1) on jammed
   // and tiled jammed states, above the executable's baseline: 3D, c n^(4/3) with c about
-  // 2100 bytes (N = 1024 to 27648); 2D, c n log2 n with c about 260 bytes (N = 16384,
-  // 65536). Friction doubles the coordinates (rotations) and the constraints of a
-  // sticking contact.
+  // 2100 bytes (N = 1024 to 16384); 2D, c n log2 n with c about 260 bytes (N = 16384,
+  // 65536). Friction doubles the coordinates (rotations) and a sticking contact gives D
+  // constraints: 3D N = 8192 took 3.2 times the frictionless peak (0.88 GB).
   const double m = std::max(n, 2.0);
   const double base = dim == 3 ? 3200.0 * std::pow(m, 4.0 / 3.0) : 400.0 * m * std::log2(m);
-  return base * (frictional ? 2.0 : 1.0);
+  return base * (frictional ? 3.0 : 1.0);
 }
 
 double decompression_bytes(int dim, double n, bool frictional) {
