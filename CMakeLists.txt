@@ -58,6 +58,10 @@ add_library(loosepack_core
   src/rigidity/compatibility.cpp
   src/rigidity/spectrum.cpp
   src/rigidity/analyse.cpp
+  src/sweep/plan.cpp
+  src/sweep/process_pool.cpp
+  src/sweep/machine.cpp
+  src/sweep/aggregate.cpp
 )
 target_include_directories(loosepack_core PUBLIC include PRIVATE ${SUITESPARSE_INCLUDE_DIR})
 target_link_libraries(loosepack_core PUBLIC Eigen3::Eigen NLopt::nlopt nlohmann_json::nlohmann_json fmt::fmt
@@ -71,11 +75,14 @@ add_executable(loosepack
   src/cli/export.cpp
   src/cli/analyse.cpp
   src/cli/bench.cpp
+  src/cli/sweep.cpp
+  src/cli/aggregate.cpp
   src/cli/run_folder.cpp
 )
 target_link_libraries(loosepack PRIVATE loosepack_core CLI11::CLI11)
 target_compile_definitions(loosepack PRIVATE LOOSEPACK_SCENES_DIR="${PROJECT_SOURCE_DIR}/data/scenes"
-  LOOSEPACK_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/benchmarks/plot_bench.py")
+  LOOSEPACK_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/benchmarks/plot_bench.py"
+  LOOSEPACK_SWEEP_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/benchmarks/plot_sweep.py")
 
 if(LOOSEPACK_BUILD_TESTS)
   enable_testing()

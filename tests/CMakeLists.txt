@@ -19,6 +19,7 @@ add_executable(loosepack_tests
   test_friction_protocol.cpp
   test_bench_newton.cpp
   test_bench_suite.cpp
+  test_sweep.cpp
   test_memory_limit.cpp
 )
 target_link_libraries(loosepack_tests PRIVATE loosepack_core Catch2::Catch2)
@@ -43,3 +44,6 @@ set_tests_properties(cli_bad_input PROPERTIES LABELS fast TIMEOUT 300)
 
 add_test(NAME cli_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_test.sh $<TARGET_FILE:loosepack>)
 set_tests_properties(cli_resume PROPERTIES LABELS fast TIMEOUT 300)
+
+add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_test.sh $<TARGET_FILE:loosepack>)
+set_tests_properties(cli_sweep PROPERTIES LABELS fast TIMEOUT 600)

@@ -18,5 +18,7 @@ Command add_minimise(CLI::App& app);
 Command add_export(CLI::App& app);
 Command add_analyse(CLI::App& app);
 Command add_bench(CLI::App& app);
+Command add_sweep(CLI::App& app);
+Command add_aggregate(CLI::App& app);
 
 }  // namespace loosepack::cli

@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
       loosepack::cli::add_export(app),
       loosepack::cli::add_analyse(app),
       loosepack::cli::add_bench(app),
+      loosepack::cli::add_sweep(app),
+      loosepack::cli::add_aggregate(app),
   };
   try {
     app.parse(argc, argv);

@@ -1,0 +1,269 @@
+#!/usr/bin/env python3
+"""Figures of a `loosepack aggregate` folder (PNG and SVG).
+
+  benchmarks/plot_sweep.py DIR
+
+Reads DIR/jamming_points.csv, states.csv and distributions.csv and writes:
+  jamming_points_<D>d   phi_c and z_c against mu (log axis; mu = 0 at the left edge),
+                        with an inset of phi_c against z_c
+  collapse_<D>d         p and z - z_c against phi - phi_c, every mu
+  power_laws_<D>d       Delta phi_c,0 and Delta z_c,0 against mu; Delta phi_c against
+                        Delta z_c towards mu = 0 and towards the largest mu
+  force_distributions_<D>d   P(f_n/<f_n>) and P(f_t/<f_t>) at the last jammed state
+  zeta_<D>d             P(zeta), zeta = |f_t| / (mu f_n)
+  sliding_fraction      n_s against mu, per dimension and preparation
+  z_phi_mu1_<D>d        z against phi at mu = 1 for each history, with mu = 0
+Figures whose data the aggregate does not hold are skipped.
+"""
+import csv
+import math
+import os
+import sys
+from collections import defaultdict
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def rows(path):
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def save(fig, out, name):
+    for ext in ("png", "svg"):
+        fig.savefig(os.path.join(out, f"{name}.{ext}"), dpi=110, bbox_inches="tight")
+    plt.close(fig)
+
+
+def series_key(r):
+    return (r["prep"], r["history"])
+
+
+def mu_axis(mus):
+    """Positions on a log axis: mu = 0 drawn one decade below the smallest mu > 0."""
+    positive = [m for m in mus if m > 0]
+    zero_at = min(positive) / 10 if positive else 1e-3
+    return [m if m > 0 else zero_at for m in mus], zero_at
+
+
+def label_zero(ax, zero_at, mus):
+    """Decade ticks, and "0" at the position standing in for mu = 0."""
+    if 0.0 not in mus:
+        return
+    top = max(mus)
+    ticks = [10.0 ** k for k in range(math.floor(math.log10(zero_at)) + 1, math.ceil(math.log10(top)) + 1)]
+    ticks = [t for t in ticks if t > 1.5 * zero_at]
+    ax.set_xticks([zero_at] + ticks)
+    ax.set_xticklabels(["0"] + [f"{t:g}" for t in ticks])
+    ax.minorticks_off()
+
+
+def jamming_points(out, points):
+    for dim in sorted({r["dim"] for r in points}):
+        sel = [r for r in points if r["dim"] == dim]
+        fig, (ax_phi, ax_z) = plt.subplots(1, 2, figsize=(10, 4))
+        groups = defaultdict(list)
+        for r in sel:
+            groups[series_key(r)].append(r)
+        for (prep, history), g in sorted(groups.items()):
+            g.sort(key=lambda r: float(r["mu"]))
+            mus = [float(r["mu"]) for r in g]
+            xs, zero_at = mu_axis(mus)
+            label = f"{prep}, {history}"
+            ax_phi.errorbar(xs, [float(r["phi_c"]) for r in g], yerr=[float(r["phi_c_sem"]) for r in g],
+                            marker="o", capsize=3, label=label)
+            ax_z.errorbar(xs, [float(r["z_c"]) for r in g], yerr=[float(r["z_c_sem"]) for r in g],
+                          marker="o", capsize=3, label=label)
+        all_mus = sorted({float(r["mu"]) for r in sel})
+        _, zero_at = mu_axis(all_mus)
+        for ax, name in ((ax_phi, "phi_c"), (ax_z, "z_c")):
+            ax.set_xscale("log")
+            ax.set_xlabel("mu")
+            ax.set_ylabel(name)
+            ax.grid(True, which="both", alpha=0.3)
+            label_zero(ax, zero_at, all_mus)
+        ax_phi.legend(fontsize=8, loc="lower left")
+        inset = ax_phi.inset_axes([0.6, 0.58, 0.37, 0.37])
+        for (prep, history), g in sorted(groups.items()):
+            inset.plot([float(r["z_c"]) for r in g], [float(r["phi_c"]) for r in g], "o-", ms=3)
+        inset.set_xlabel("z_c", fontsize=7)
+        inset.set_ylabel("phi_c", fontsize=7)
+        inset.tick_params(labelsize=6)
+        fig.suptitle(f"{dim}D: jamming point against friction (mean and standard error over seeds)")
+        save(fig, out, f"jamming_points_{dim}d")
+
+
+def collapse(out, states):
+    for dim in sorted({r["dim"] for r in states}):
+        sel = [r for r in states if r["dim"] == dim]
+        fig, (ax_p, ax_z) = plt.subplots(1, 2, figsize=(10, 4))
+        mus = sorted({float(r["mu"]) for r in sel})
+        cmap = plt.get_cmap("viridis")
+        for k, mu in enumerate(mus):
+            pts = [r for r in sel if float(r["mu"]) == mu and float(r["phi"]) > float(r["phi_c"])]
+            x = [float(r["phi"]) - float(r["phi_c"]) for r in pts]
+            colour = cmap(k / max(1, len(mus) - 1))
+            ax_p.loglog(x, [float(r["pressure"]) for r in pts], ".", ms=3, color=colour, label=f"mu = {mu:g}")
+            dz = [(xx, float(r["z"]) - float(r["z_c"])) for xx, r in zip(x, pts) if float(r["z"]) > float(r["z_c"])]
+            ax_z.loglog([a for a, _ in dz], [b for _, b in dz], ".", ms=3, color=colour)
+        ax_p.set_xlabel("phi - phi_c")
+        ax_p.set_ylabel("p")
+        ax_z.set_xlabel("phi - phi_c")
+        ax_z.set_ylabel("z - z_c")
+        ax_p.legend(fontsize=7, markerscale=3)
+        for ax in (ax_p, ax_z):
+            ax.grid(True, which="both", alpha=0.3)
+        fig.suptitle(f"{dim}D: scaling above the jamming point of each run")
+        save(fig, out, f"collapse_{dim}d")
+
+
+def power_laws(out, points):
+    for dim in sorted({r["dim"] for r in points}):
+        groups = defaultdict(list)
+        for r in points:
+            if r["dim"] == dim:
+                groups[series_key(r)].append(r)
+        fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+        drawn = False
+        for (prep, history), g in sorted(groups.items()):
+            g.sort(key=lambda r: float(r["mu"]))
+            if float(g[0]["mu"]) != 0.0 or len(g) < 3:
+                continue
+            phi0, z0 = float(g[0]["phi_c"]), float(g[0]["z_c"])
+            phi_inf, z_inf = float(g[-1]["phi_c"]), float(g[-1]["z_c"])
+            label = f"{prep}, {history}"
+            mus = [float(r["mu"]) for r in g[1:]]
+            dphi0 = [phi0 - float(r["phi_c"]) for r in g[1:]]
+            dz0 = [z0 - float(r["z_c"]) for r in g[1:]]
+            keep = [(m, a, b) for m, a, b in zip(mus, dphi0, dz0) if a > 0 and b > 0]
+            if keep:
+                axes[0].loglog([k[0] for k in keep], [k[1] for k in keep], "o-", label=f"dphi_c,0 {label}")
+                axes[0].loglog([k[0] for k in keep], [k[2] for k in keep], "s--", label=f"dz_c,0 {label}")
+                axes[1].loglog([k[2] for k in keep], [k[1] for k in keep], "o-", label=label)
+                drawn = True
+            dinf = [(float(r["z_c"]) - z_inf, float(r["phi_c"]) - phi_inf) for r in g[:-1]]
+            dinf = [d for d in dinf if d[0] > 0 and d[1] > 0]
+            if dinf:
+                axes[2].loglog([d[0] for d in dinf], [d[1] for d in dinf], "o-", label=label)
+                drawn = True
+        if not drawn:
+            plt.close(fig)
+            continue
+        axes[0].set_xlabel("mu")
+        axes[0].set_ylabel("distance from mu = 0")
+        axes[1].set_xlabel("Delta z_c,0")
+        axes[1].set_ylabel("Delta phi_c,0")
+        axes[2].set_xlabel("Delta z_c,inf")
+        axes[2].set_ylabel("Delta phi_c,inf")
+        for ax in axes:
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend(fontsize=7)
+        fig.suptitle(f"{dim}D: power laws in mu (fitted exponents in power_laws.csv)")
+        save(fig, out, f"power_laws_{dim}d")
+
+
+def distributions(out, dist):
+    for dim in sorted({r["dim"] for r in dist}):
+        sel = [r for r in dist if r["dim"] == dim and r["history"] == "static"]
+        preps = sorted({r["prep"] for r in sel})
+        prep = "frictional" if "frictional" in preps else (preps[0] if preps else None)
+        sel = [r for r in sel if r["prep"] == prep]
+        mus = sorted({float(r["mu"]) for r in sel})
+        for quantities, name in ((("force_fn", "force_ft"), "force_distributions"), (("zeta",), "zeta")):
+            present = [q for q in quantities if any(r["quantity"] == q for r in sel)]
+            if not present:
+                continue
+            fig, axes = plt.subplots(1, len(present), figsize=(5 * len(present), 4), squeeze=False)
+            for ax, q in zip(axes[0], present):
+                for mu in mus:
+                    pts = [r for r in sel if r["quantity"] == q and float(r["mu"]) == mu]
+                    if not pts or (q != "force_fn" and mu == 0):
+                        continue
+                    pts = sorted((r for r in pts if math.isfinite(float(r["bin_high"]))),
+                                 key=lambda r: float(r["bin_low"]))
+                    x = [0.5 * (float(r["bin_low"]) + float(r["bin_high"])) for r in pts]
+                    ax.semilogy(x, [float(r["density"]) or math.nan for r in pts], "o-", ms=3, label=f"mu = {mu:g}")
+                ax.set_xlabel({"force_fn": "f_n / <f_n>", "force_ft": "f_t / <f_t>", "zeta": "zeta = |f_t| / (mu f_n)"}[q])
+                ax.set_ylabel("probability density")
+                ax.grid(True, which="both", alpha=0.3)
+                ax.legend(fontsize=7)
+            fig.suptitle(f"{dim}D, {prep} preparation: last jammed state, pooled over seeds")
+            save(fig, out, f"{name}_{dim}d")
+
+
+def sliding_fraction(out, points):
+    if not points:
+        return
+    fig, ax = plt.subplots(figsize=(6, 4))
+    groups = defaultdict(list)
+    for r in points:
+        if r["history"] == "static" and float(r["mu"]) > 0:
+            groups[(r["dim"], r["prep"])].append(r)
+    if not groups:
+        plt.close(fig)
+        return
+    for (dim, prep), g in sorted(groups.items()):
+        g.sort(key=lambda r: float(r["mu"]))
+        ax.errorbar([float(r["mu"]) for r in g], [float(r["sliding_fraction"]) for r in g],
+                    yerr=[float(r["sliding_fraction_sem"]) for r in g], marker="o", capsize=3,
+                    label=f"{dim}D, {prep}")
+    ax.set_xscale("log")
+    ax.set_xlabel("mu")
+    ax.set_ylabel("n_s (share of contacts with zeta >= 0.95)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    save(fig, out, "sliding_fraction")
+
+
+def z_phi_histories(out, states):
+    for dim in sorted({r["dim"] for r in states}):
+        sel = [r for r in states if r["dim"] == dim]
+        at_one = [r for r in sel if float(r["mu"]) == 1.0]
+        if not at_one:
+            continue
+        fig, ax = plt.subplots(figsize=(6, 4))
+        curves = defaultdict(list)
+        for r in at_one:
+            curves[(f"mu = 1, {r['prep']}, history {r['history']}", r["seed"])].append(r)
+        for r in sel:
+            if float(r["mu"]) == 0.0:
+                curves[(f"mu = 0, {r['prep']}", r["seed"])].append(r)
+        colours = {}
+        for (label, seed), pts in sorted(curves.items()):
+            pts.sort(key=lambda r: float(r["phi"]))
+            colour = colours.setdefault(label, f"C{len(colours) % 10}")
+            first = all(k[0] != label for k in list(curves)[: list(curves).index((label, seed))])
+            ax.plot([float(r["phi"]) for r in pts], [float(r["z"]) for r in pts], ".-", ms=2, lw=0.8,
+                    color=colour, label=label if first else None)
+        ax.set_xlabel("phi")
+        ax.set_ylabel("z (non-rattlers)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+        fig.suptitle(f"{dim}D: z against phi during the decompression")
+        save(fig, out, f"z_phi_mu1_{dim}d")
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    out = sys.argv[1]
+    points = rows(os.path.join(out, "jamming_points.csv"))
+    states = rows(os.path.join(out, "states.csv"))
+    dist = rows(os.path.join(out, "distributions.csv"))
+    if not points:
+        sys.exit(f"{out}: no jamming_points.csv (run loosepack aggregate first)")
+    jamming_points(out, points)
+    collapse(out, states)
+    power_laws(out, points)
+    distributions(out, dist)
+    sliding_fraction(out, points)
+    z_phi_histories(out, states)
+
+
+if __name__ == "__main__":
+    main()

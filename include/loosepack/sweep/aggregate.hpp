@@ -1,0 +1,98 @@
+#pragma once
+// Merging finished decompression runs (any set of run folders): jamming points over seeds
+// with standard errors, the rigidity verdicts, the power laws in mu, the scaling collapse
+// above jamming, and the pooled force and mobilisation distributions.
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace loosepack::sweep {
+
+struct Bin {
+  double low = 0.0, high = 0.0;
+  long count = 0;
+};
+
+struct TracePoint {
+  double phi = 0.0, pressure = 0.0, z = 0.0;
+};
+
+// One finished run, read from its summary.json, trace.csv and histograms.
+struct RunRecord {
+  std::filesystem::path folder;
+  int dim = 0, n = 0;
+  double mu = 0.0;
+  std::uint64_t seed = 0;
+  std::string prep, history;
+  double phi_c = 0.0, z_c = 0.0;
+  bool converged = false;
+  double sliding_fraction = 0.0, mean_zeta = 0.0;
+  bool isostatic = false;  // rigidity verdict of the last jammed state
+  std::vector<TracePoint> trace;
+  std::map<std::string, std::vector<Bin>> histograms;  // force_fn, force_ft, zeta
+};
+
+// Every run folder (one holding summary.json) among roots and their subfolders. Throws
+// InputError naming a malformed file; folders without summary.json are unfinished runs
+// and are counted in *unfinished.
+std::vector<RunRecord> read_runs(const std::vector<std::filesystem::path>& roots, int* unfinished);
+
+struct GroupKey {
+  int dim = 0, n = 0;
+  std::string prep, history;
+  double mu = 0.0;
+  auto operator<=>(const GroupKey&) const = default;
+};
+
+struct MeanSem {
+  double mean = 0.0, sem = 0.0;  // sem: standard deviation / sqrt(count), 0 for one value
+};
+MeanSem mean_sem(const std::vector<double>& values);
+
+// The runs of one setting (all seeds).
+struct GroupStats {
+  GroupKey key;
+  int runs = 0, converged = 0, isostatic = 0;
+  MeanSem phi_c, z_c, sliding_fraction, mean_zeta;
+};
+std::vector<GroupStats> group_stats(const std::vector<RunRecord>& runs);
+
+// y = prefactor x^exponent fitted by least squares on log y against log x; the error is
+// the slope's standard error.
+struct PowerLaw {
+  int dim = 0, n = 0;
+  std::string prep, history, name;
+  double exponent = 0.0, exponent_err = 0.0, prefactor = 0.0;
+  int points = 0;
+  std::string range;  // which mu entered
+};
+
+struct PowerLawRanges {
+  double small_mu_max = 0.1;  // Delta_0 laws over 0 < mu <= this
+  double large_mu_min = 0.1;  // Delta_inf laws over this <= mu < the largest mu
+};
+
+// Delta phi_c,0 = phi_c(0) - phi_c(mu) ~ mu^a, Delta z_c,0 ~ mu^b, Delta phi_c,0 against
+// Delta z_c,0, and Delta phi_c,inf = phi_c(mu) - phi_c(mu_max) against Delta z_c,inf, per
+// dimension, size, preparation and history. Points with Delta <= 0 are left out.
+std::vector<PowerLaw> power_laws(const std::vector<GroupStats>& groups, const PowerLawRanges& ranges);
+
+// p ~ (phi - phi_c)^alpha and z - z_c ~ (phi - phi_c)^beta over every jammed state of
+// every run above its own phi_c (z above z_c), pooled over mu and seeds.
+struct Collapse {
+  int dim = 0, n = 0;
+  std::string prep, history;
+  double alpha = 0.0, alpha_err = 0.0, beta = 0.0, beta_err = 0.0;
+  int pressure_points = 0, z_points = 0;
+};
+std::vector<Collapse> collapse(const std::vector<RunRecord>& runs);
+
+// The files of an aggregate: jamming_points.csv/.md, power_laws.csv, collapse.csv,
+// states.csv (every jammed state of every run), distributions.csv (histograms pooled over
+// seeds), and report.md with the tables. Returns the jamming-point table (markdown).
+std::string write_aggregate(const std::vector<RunRecord>& runs, const PowerLawRanges& ranges,
+                            const std::filesystem::path& out);
+
+}  // namespace loosepack::sweep

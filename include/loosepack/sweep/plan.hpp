@@ -1,0 +1,45 @@
+#pragma once
+// A sweep: decompressions over friction coefficients x seeds x scenes x preparations x
+// histories, each one `loosepack decompress` run in its own folder.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace loosepack::sweep {
+
+struct Scene {
+  int dim = 3;
+  int n = 1024;
+};
+// "3d-n1024" or "2d-n1024"; throws InputError naming the text otherwise.
+Scene parse_scene(const std::string& text);
+std::string to_string(const Scene& scene);
+
+struct Plan {
+  std::vector<double> mus{0.0, 0.001, 0.01, 0.1, 0.2, 0.5, 1.0, 10.0};
+  std::vector<std::uint64_t> seeds{1, 2, 3, 4, 5};
+  std::vector<Scene> scenes{{3, 1024}, {2, 1024}};
+  std::vector<std::string> preps{"frictional"};
+  std::vector<std::string> histories{"static"};
+};
+
+// One decompression: its folder and the arguments after the executable. The arguments
+// carry --continue, so running a task again resumes or skips it.
+struct Task {
+  std::string name;
+  std::filesystem::path folder;
+  std::vector<std::string> args;
+};
+
+// Every task of the plan, the slowest first (3D, then large mu): in a pool of processes
+// the long runs start early. Throws InputError naming the first setting a run would refuse.
+std::vector<Task> tasks_of(const Plan& plan, const std::filesystem::path& out);
+
+// A run folder holding summary.json has finished.
+bool finished(const Task& task);
+
+// A task as one shell command line, with the executable and folder quoted.
+std::string command_line(const std::string& executable, const Task& task);
+
+}  // namespace loosepack::sweep

@@ -1,0 +1,367 @@
+#include "loosepack/sweep/aggregate.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <numeric>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "loosepack/core/errors.hpp"
+#include "loosepack/io/atomic_file.hpp"
+#include "loosepack/protocol/jamming_point.hpp"
+
+namespace loosepack::sweep {
+namespace fs = std::filesystem;
+namespace {
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream in(line);
+  for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+  if (!line.empty() && line.back() == ',') cells.emplace_back();  // getline drops it
+  return cells;
+}
+
+// An empty cell is a missing value (the density of a histogram's overflow row).
+double number(const std::string& text, const fs::path& file) {
+  if (text.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size())
+    throw InputError(fmt::format("{}: '{}' is not a number", file.string(), text));
+  return v;
+}
+
+// Rows of a CSV with a header, as name -> column of numbers.
+std::map<std::string, std::vector<double>> read_csv(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(fmt::format("{}: cannot be read", file.string()));
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(fmt::format("{}: empty", file.string()));
+  const auto header = split(line);
+  std::map<std::string, std::vector<double>> columns;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const auto cells = split(line);
+    if (cells.size() != header.size())
+      throw InputError(fmt::format("{}: a row has {} cells, the header {}", file.string(), cells.size(),
+                                   header.size()));
+    for (std::size_t k = 0; k < cells.size(); ++k) columns[header[k]].push_back(number(cells[k], file));
+  }
+  return columns;
+}
+
+const std::vector<double>& column(const std::map<std::string, std::vector<double>>& csv,
+                                  const std::string& name, const fs::path& file) {
+  const auto it = csv.find(name);
+  if (it == csv.end()) throw InputError(fmt::format("{}: no column '{}'", file.string(), name));
+  return it->second;
+}
+
+RunRecord read_run(const fs::path& folder) {
+  RunRecord r;
+  r.folder = folder;
+  const fs::path summary_path = folder / "summary.json";
+  std::ifstream in(summary_path);
+  try {
+    const auto s = nlohmann::json::parse(in);
+    s.at("dim").get_to(r.dim);
+    s.at("n").get_to(r.n);
+    s.at("mu").get_to(r.mu);
+    s.at("seed").get_to(r.seed);
+    s.at("prep").get_to(r.prep);
+    s.at("history").get_to(r.history);
+    s.at("phi_c").get_to(r.phi_c);
+    s.at("z_c").get_to(r.z_c);
+    s.at("converged").get_to(r.converged);
+    s.at("last_jammed").at("sliding_fraction").get_to(r.sliding_fraction);
+    r.mean_zeta = s.at("last_jammed").value("mean_zeta", 0.0);
+    r.isostatic = s.contains("rigidity") && s["rigidity"].value("verdict", "") == "isostatic";
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(fmt::format("{}: malformed summary: {}", summary_path.string(), e.what()));
+  }
+  const fs::path trace_path = folder / "trace.csv";
+  const auto trace = read_csv(trace_path);
+  const auto& phi = column(trace, "phi", trace_path);
+  const auto& p = column(trace, "pressure", trace_path);
+  const auto& z = column(trace, "z", trace_path);
+  for (std::size_t k = 0; k < phi.size(); ++k) r.trace.push_back({phi[k], p[k], z[k]});
+  for (const std::string name : {"force_fn", "force_ft", "zeta"}) {
+    const fs::path file = folder / (name + ".csv");
+    if (!fs::exists(file)) continue;
+    const auto h = read_csv(file);
+    const auto& lo = column(h, "bin_low", file);
+    const auto& hi = column(h, "bin_high", file);
+    const auto& count = column(h, "count", file);
+    auto& bins = r.histograms[name];
+    for (std::size_t k = 0; k < lo.size(); ++k) bins.push_back({lo[k], hi[k], std::lround(count[k])});
+  }
+  return r;
+}
+
+std::string fixed(double v, int digits) { return fmt::format("{:.{}f}", v, digits); }
+
+}  // namespace
+
+std::vector<RunRecord> read_runs(const std::vector<fs::path>& roots, int* unfinished) {
+  std::set<fs::path> folders, open;
+  for (const auto& root : roots) {
+    if (!fs::is_directory(root)) throw InputError(fmt::format("{}: not a folder", root.string()));
+    const auto consider = [&](const fs::path& f) {
+      if (fs::exists(f / "summary.json")) folders.insert(fs::weakly_canonical(f));
+      else if (fs::exists(f / "checkpoint.json") || fs::exists(f / "run.json")) open.insert(f);
+    };
+    consider(root);
+    for (const auto& entry : fs::directory_iterator(root))
+      if (entry.is_directory()) consider(entry.path());
+  }
+  if (unfinished) *unfinished = static_cast<int>(open.size());
+  std::vector<RunRecord> runs;
+  for (const auto& f : folders) runs.push_back(read_run(f));
+  return runs;
+}
+
+MeanSem mean_sem(const std::vector<double>& values) {
+  MeanSem m;
+  if (values.empty()) return m;
+  const double n = static_cast<double>(values.size());
+  m.mean = std::accumulate(values.begin(), values.end(), 0.0) / n;
+  if (values.size() > 1) {
+    double ss = 0.0;
+    for (double v : values) ss += (v - m.mean) * (v - m.mean);
+    m.sem = std::sqrt(ss / (n - 1.0) / n);
+  }
+  return m;
+}
+
+std::vector<GroupStats> group_stats(const std::vector<RunRecord>& runs) {
+  std::map<GroupKey, std::vector<const RunRecord*>> groups;
+  for (const auto& r : runs) groups[{r.dim, r.n, r.prep, r.history, r.mu}].push_back(&r);
+  std::vector<GroupStats> stats;
+  for (const auto& [key, members] : groups) {
+    GroupStats g;
+    g.key = key;
+    std::vector<double> phi, z, ns, zeta;
+    for (const auto* r : members) {
+      ++g.runs;
+      g.converged += r->converged ? 1 : 0;
+      g.isostatic += r->isostatic ? 1 : 0;
+      phi.push_back(r->phi_c);
+      z.push_back(r->z_c);
+      ns.push_back(r->sliding_fraction);
+      zeta.push_back(r->mean_zeta);
+    }
+    g.phi_c = mean_sem(phi);
+    g.z_c = mean_sem(z);
+    g.sliding_fraction = mean_sem(ns);
+    g.mean_zeta = mean_sem(zeta);
+    stats.push_back(g);
+  }
+  return stats;
+}
+
+namespace {
+
+void add_law(std::vector<PowerLaw>& laws, const GroupStats& ref, std::string name, std::string range,
+             const std::vector<double>& x, const std::vector<double>& y) {
+  std::vector<double> lx, ly;
+  for (std::size_t k = 0; k < x.size(); ++k)
+    if (x[k] > 0.0 && y[k] > 0.0) {
+      lx.push_back(std::log(x[k]));
+      ly.push_back(std::log(y[k]));
+    }
+  PowerLaw law;
+  law.dim = ref.key.dim;
+  law.n = ref.key.n;
+  law.prep = ref.key.prep;
+  law.history = ref.key.history;
+  law.name = std::move(name);
+  law.range = std::move(range);
+  law.points = static_cast<int>(lx.size());
+  if (law.points >= 2) {
+    const LineFit f = fit_line(lx, ly);
+    law.exponent = f.slope;
+    law.exponent_err = f.slope_err;
+    law.prefactor = std::exp(f.at(0.0));
+  }
+  laws.push_back(law);
+}
+
+}  // namespace
+
+std::vector<PowerLaw> power_laws(const std::vector<GroupStats>& groups, const PowerLawRanges& ranges) {
+  std::map<std::tuple<int, int, std::string, std::string>, std::vector<const GroupStats*>> series;
+  for (const auto& g : groups) series[{g.key.dim, g.key.n, g.key.prep, g.key.history}].push_back(&g);
+  std::vector<PowerLaw> laws;
+  for (const auto& [key, members] : series) {  // members sorted by mu (map order of GroupKey)
+    const GroupStats* zero = members.front()->key.mu == 0.0 ? members.front() : nullptr;
+    const GroupStats* top = members.back();
+    if (zero) {
+      std::vector<double> mu, dphi, dz;
+      for (const auto* g : members)
+        if (g->key.mu > 0.0 && g->key.mu <= ranges.small_mu_max) {
+          mu.push_back(g->key.mu);
+          dphi.push_back(zero->phi_c.mean - g->phi_c.mean);
+          dz.push_back(zero->z_c.mean - g->z_c.mean);
+        }
+      const std::string range = fmt::format("0 < mu <= {:g}", ranges.small_mu_max);
+      add_law(laws, *zero, "dphi_c0_vs_mu", range, mu, dphi);
+      add_law(laws, *zero, "dz_c0_vs_mu", range, mu, dz);
+      add_law(laws, *zero, "dphi_c0_vs_dz_c0", range, dz, dphi);
+    }
+    if (top->key.mu > ranges.large_mu_min) {
+      std::vector<double> dphi, dz;
+      for (const auto* g : members)
+        if (g->key.mu >= ranges.large_mu_min && g->key.mu < top->key.mu) {
+          dphi.push_back(g->phi_c.mean - top->phi_c.mean);
+          dz.push_back(g->z_c.mean - top->z_c.mean);
+        }
+      add_law(laws, *top, "dphi_cinf_vs_dz_cinf",
+              fmt::format("{:g} <= mu < {:g} (inf: mu = {:g})", ranges.large_mu_min, top->key.mu, top->key.mu),
+              dz, dphi);
+    }
+  }
+  return laws;
+}
+
+std::vector<Collapse> collapse(const std::vector<RunRecord>& runs) {
+  std::map<std::tuple<int, int, std::string, std::string>, std::array<std::vector<double>, 4>> pooled;
+  for (const auto& r : runs) {
+    auto& [lx_p, lp, lx_z, ldz] = pooled[{r.dim, r.n, r.prep, r.history}];
+    for (const auto& s : r.trace) {
+      const double x = s.phi - r.phi_c;
+      if (!(x > 0.0)) continue;
+      if (s.pressure > 0.0) {
+        lx_p.push_back(std::log(x));
+        lp.push_back(std::log(s.pressure));
+      }
+      if (s.z - r.z_c > 0.0) {
+        lx_z.push_back(std::log(x));
+        ldz.push_back(std::log(s.z - r.z_c));
+      }
+    }
+  }
+  std::vector<Collapse> result;
+  for (const auto& [key, data] : pooled) {
+    Collapse c;
+    std::tie(c.dim, c.n, c.prep, c.history) = key;
+    c.pressure_points = static_cast<int>(data[0].size());
+    c.z_points = static_cast<int>(data[2].size());
+    if (c.pressure_points >= 3) {
+      const auto f = fit_line(data[0], data[1]);
+      c.alpha = f.slope;
+      c.alpha_err = f.slope_err;
+    }
+    if (c.z_points >= 3) {
+      const auto f = fit_line(data[2], data[3]);
+      c.beta = f.slope;
+      c.beta_err = f.slope_err;
+    }
+    result.push_back(c);
+  }
+  return result;
+}
+
+std::string write_aggregate(const std::vector<RunRecord>& runs, const PowerLawRanges& ranges,
+                            const fs::path& out) {
+  const auto groups = group_stats(runs);
+  const auto laws = power_laws(groups, ranges);
+  const auto collapses = collapse(runs);
+
+  std::string csv =
+      "dim,n,prep,history,mu,runs,converged,isostatic_share,phi_c,phi_c_sem,z_c,z_c_sem,"
+      "sliding_fraction,sliding_fraction_sem,mean_zeta,mean_zeta_sem\n";
+  std::string md =
+      "| dim | N | prep | history | mu | runs | converged | isostatic | phi_c | z_c | n_s |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& g : groups) {
+    const auto& k = g.key;
+    csv += fmt::format("{},{},{},{},{:g},{},{},{},{},{},{},{},{},{},{},{}\n", k.dim, k.n, k.prep, k.history,
+                       k.mu, g.runs, g.converged, static_cast<double>(g.isostatic) / g.runs, g.phi_c.mean,
+                       g.phi_c.sem, g.z_c.mean, g.z_c.sem, g.sliding_fraction.mean, g.sliding_fraction.sem,
+                       g.mean_zeta.mean, g.mean_zeta.sem);
+    md += fmt::format("| {} | {} | {} | {} | {:g} | {} | {} | {}/{} | {} ± {} | {} ± {} | {} ± {} |\n",
+                      k.dim, k.n, k.prep, k.history, k.mu, g.runs, g.converged, g.isostatic, g.runs,
+                      fixed(g.phi_c.mean, 4), fixed(g.phi_c.sem, 4), fixed(g.z_c.mean, 3), fixed(g.z_c.sem, 3),
+                      fixed(g.sliding_fraction.mean, 3), fixed(g.sliding_fraction.sem, 3));
+  }
+  write_file_atomically(out / "jamming_points.csv", csv);
+  write_file_atomically(out / "jamming_points.md", md);
+
+  std::string laws_csv = "dim,n,prep,history,law,exponent,exponent_err,prefactor,points,range\n";
+  std::string laws_md = "| dim | N | prep | history | law | exponent | points | range |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& l : laws) {
+    laws_csv += fmt::format("{},{},{},{},{},{},{},{},{},\"{}\"\n", l.dim, l.n, l.prep, l.history, l.name,
+                            l.exponent, l.exponent_err, l.prefactor, l.points, l.range);
+    laws_md += l.points >= 2
+                   ? fmt::format("| {} | {} | {} | {} | {} | {} ± {} | {} | {} |\n", l.dim, l.n, l.prep,
+                                 l.history, l.name, fixed(l.exponent, 3), fixed(l.exponent_err, 3), l.points,
+                                 l.range)
+                   : fmt::format("| {} | {} | {} | {} | {} | - | {} | {} |\n", l.dim, l.n, l.prep, l.history,
+                                 l.name, l.points, l.range);
+  }
+  write_file_atomically(out / "power_laws.csv", laws_csv);
+
+  std::string collapse_csv = "dim,n,prep,history,alpha,alpha_err,pressure_points,beta,beta_err,z_points\n";
+  std::string collapse_md = "| dim | N | prep | history | p ~ dphi^alpha | z - z_c ~ dphi^beta |\n|---|---|---|---|---|---|\n";
+  for (const auto& c : collapses) {
+    collapse_csv += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", c.dim, c.n, c.prep, c.history, c.alpha,
+                                c.alpha_err, c.pressure_points, c.beta, c.beta_err, c.z_points);
+    collapse_md += fmt::format("| {} | {} | {} | {} | {} ± {} ({} states) | {} ± {} ({} states) |\n", c.dim,
+                               c.n, c.prep, c.history, fixed(c.alpha, 3), fixed(c.alpha_err, 3),
+                               c.pressure_points, fixed(c.beta, 3), fixed(c.beta_err, 3), c.z_points);
+  }
+  write_file_atomically(out / "collapse.csv", collapse_csv);
+
+  // Per-state data for the figures: the trace of every run, and the pooled histograms.
+  std::string states = "dim,n,prep,history,mu,seed,phi,pressure,z,phi_c,z_c\n";
+  for (const auto& r : runs)
+    for (const auto& s : r.trace)
+      states += fmt::format("{},{},{},{},{:g},{},{},{},{},{},{}\n", r.dim, r.n, r.prep, r.history, r.mu, r.seed,
+                            s.phi, s.pressure, s.z, r.phi_c, r.z_c);
+  write_file_atomically(out / "states.csv", states);
+
+  std::map<std::tuple<GroupKey, std::string>, std::map<double, Bin>> pooled;
+  for (const auto& r : runs)
+    for (const auto& [name, bins] : r.histograms) {
+      auto& h = pooled[{GroupKey{r.dim, r.n, r.prep, r.history, r.mu}, name}];
+      for (const auto& b : bins) {
+        auto& slot = h[b.low];
+        slot.low = b.low;
+        slot.high = b.high;
+        slot.count += b.count;
+      }
+    }
+  std::string dist = "dim,n,prep,history,mu,quantity,bin_low,bin_high,count,density\n";
+  for (const auto& [key, bins] : pooled) {
+    const auto& [g, name] = key;
+    long total = 0;
+    for (const auto& [low, b] : bins) total += b.count;
+    for (const auto& [low, b] : bins)
+      dist += fmt::format("{},{},{},{},{:g},{},{},{},{},{}\n", g.dim, g.n, g.prep, g.history, g.mu, name, b.low,
+                          b.high, b.count, total > 0 ? b.count / (total * (b.high - b.low)) : 0.0);
+  }
+  write_file_atomically(out / "distributions.csv", dist);
+
+  write_file_atomically(out / "report.md",
+                        fmt::format("## Jamming points (mean ± standard error over seeds)\n\n{}\n"
+                                    "## Power laws (least squares on logarithms; error: standard error of the slope)\n\n{}\n"
+                                    "## Scaling collapse above jamming (all mu and seeds pooled; "
+                                    "dphi = phi - phi_c of each run)\n\n{}",
+                                    md, laws_md, collapse_md));
+  return md;
+}
+
+}  // namespace loosepack::sweep

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# loosepack sweep and aggregate: parallel runs, a killed sweep resumed, task lines, merging.
+# Usage: cli_sweep_test.sh path/to/loosepack
+set -uo pipefail
+bin=$1
+source "$(dirname "$0")/cli_common.sh"
+
+args=(--mu 0,0.5 --seeds 2 --scenes 2d-n32 --out "$work/sweep")
+
+# A sweep killed mid-way leaves no child running, and the next one finishes the rest.
+"$bin" sweep "${args[@]}" --jobs 2 --quiet &
+sweep_pid=$!
+for _ in $(seq 1 300); do
+  [ -n "$(ls "$work"/sweep/*/checkpoint.json 2>/dev/null)" ] && break
+  sleep 0.01
+done
+kill -9 "$sweep_pid"
+wait "$sweep_pid" 2>/dev/null
+sleep 0.3
+if pgrep -f "decompress.*$work/sweep" >/dev/null; then fail "children of a killed sweep still run"; else pass; fi
+"$bin" sweep "${args[@]}" --jobs 2 --quiet
+rc=$?
+[ "$rc" -le 1 ] && pass || fail "resumed sweep exit $rc"
+n=$(ls "$work"/sweep/*/summary.json 2>/dev/null | wc -l)
+[ "$n" -eq 4 ] && pass || fail "resumed sweep: $n of 4 runs finished"
+[ -f "$work/sweep/sweep.json" ] && pass || fail "no sweep.json"
+
+# Finished runs are skipped; the task list holds only the runs still to do, and running a
+# task line (as GNU parallel or a Slurm array would) finishes that run.
+before=$(stat -c %Y "$work"/sweep/2d-n32-mu0-frictional-static-seed1/summary.json)
+"$bin" sweep "${args[@]}" --quiet || true
+after=$(stat -c %Y "$work"/sweep/2d-n32-mu0-frictional-static-seed1/summary.json)
+[ "$before" = "$after" ] && pass || fail "a finished run was run again"
+"$bin" sweep "${args[@]}" --tasks "$work/none.txt" 2>/dev/null
+[ ! -s "$work/none.txt" ] && pass || fail "task list of a finished sweep is not empty"
+"$bin" sweep --mu 0,0.5 --seeds 3 --scenes 2d-n32 --out "$work/sweep" --tasks "$work/tasks.txt" 2>/dev/null
+[ "$(wc -l <"$work/tasks.txt")" -eq 2 ] && pass || fail "task list: $(wc -l <"$work/tasks.txt") lines, not 2"
+while read -r line; do eval "$line" >/dev/null; done <"$work/tasks.txt"
+[ -f "$work/sweep/2d-n32-mu0.5-frictional-static-seed3/summary.json" ] && pass || fail "a task line did not finish its run"
+eval "$(head -1 "$work/tasks.txt")" 2>/dev/null && pass || fail "a finished task line run again failed"
+
+# Bad plans are refused before anything runs.
+for bad in "--mu -1" "--scenes 4d-n32" "--seeds 0" "--history reset=0" "--prep warm"; do
+  # shellcheck disable=SC2086
+  "$bin" sweep $bad --out "$work/bad" --quiet 2>/dev/null
+  rc=$?
+  [ "$rc" -eq 2 ] && [ ! -e "$work/bad" ] && pass || fail "sweep $bad: exit $rc"
+done
+
+# Aggregate: the table has one row per mu, with both seeds; files and figures are written.
+"$bin" aggregate "$work/sweep" --out "$work/agg" --no-plots >"$work/agg.md" 2>/dev/null
+rc=$?
+[ "$rc" -eq 0 ] && pass || fail "aggregate exit $rc"
+for f in jamming_points.csv jamming_points.md power_laws.csv collapse.csv states.csv distributions.csv report.md provenance.json; do
+  [ -s "$work/agg/$f" ] && pass || fail "aggregate wrote no $f"
+done
+grep -q "| 2 | 32 | frictional | static | 0.5 | 3 |" "$work/agg.md" && pass || fail "no mu = 0.5 row with 3 runs: $(cat "$work/agg.md")"
+grep -q "| 2 | 32 | frictional | static | 0 | 3 |" "$work/agg.md" && pass || fail "no mu = 0 row with 3 runs"
+grep -q '"sweeps"' "$work/agg/provenance.json" && grep -q "sweep --mu 0,0.5" "$work/agg/provenance.json" \
+  && pass || fail "provenance does not name the sweep command"
+# One run folder is an aggregate too; an empty folder or a malformed summary is refused.
+"$bin" aggregate "$work/sweep/2d-n32-mu0-frictional-static-seed1" --out "$work/agg1" --no-plots >/dev/null 2>&1 \
+  && pass || fail "aggregate of one run folder"
+mkdir -p "$work/empty"
+"$bin" aggregate "$work/empty" --out "$work/agg2" --no-plots >/dev/null 2>&1
+[ $? -eq 2 ] && pass || fail "aggregate of an empty folder is not refused"
+cp -r "$work/sweep/2d-n32-mu0-frictional-static-seed1" "$work/broken"
+echo '{"dim": 2' >"$work/broken/summary.json"
+"$bin" aggregate "$work/broken" --out "$work/agg3" --no-plots >/dev/null 2>"$work/err"
+[ $? -eq 2 ] && grep -q "summary" "$work/err" && pass || fail "malformed summary not refused: $(cat "$work/err")"
+if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+  "$bin" aggregate "$work/sweep" --out "$work/aggp" >/dev/null 2>&1
+  [ -s "$work/aggp/jamming_points_2d.png" ] && [ -s "$work/aggp/jamming_points_2d.svg" ] && pass \
+    || fail "no figure drawn"
+fi
+
+finish cli_sweep

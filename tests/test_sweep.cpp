@@ -1,0 +1,116 @@
+#include <cmath>
+#include <set>
+
+#include <catch2/catch.hpp>
+
+#include "loosepack/core/errors.hpp"
+#include "loosepack/sweep/aggregate.hpp"
+#include "loosepack/sweep/plan.hpp"
+
+using namespace loosepack;
+using namespace loosepack::sweep;
+
+TEST_CASE("a sweep plan lists every run once, slowest first, and refuses bad settings", "[sweep]") {
+  Plan plan;  // the default: 8 mu x 5 seeds x 2 scenes
+  const auto tasks = tasks_of(plan, "/tmp/sweep");
+  CHECK(tasks.size() == 80);
+  std::set<std::string> names;
+  for (const auto& t : tasks) names.insert(t.name);
+  CHECK(names.size() == tasks.size());
+  CHECK(tasks.front().name == "3d-n1024-mu10-frictional-static-seed1");
+  CHECK(tasks.back().name == "2d-n1024-mu0-frictional-static-seed5");
+  CHECK(tasks.front().folder == std::filesystem::path("/tmp/sweep") / tasks.front().name);
+  // Every task resumes or skips its run when started again.
+  for (const auto& t : tasks) CHECK(std::find(t.args.begin(), t.args.end(), "--continue") != t.args.end());
+  CHECK(parse_scene("2d-n512").dim == 2);
+  CHECK(parse_scene("2d-n512").n == 512);
+  CHECK_THROWS_AS(parse_scene("4d-n512"), InputError);
+  CHECK_THROWS_AS(parse_scene("3d-n1"), InputError);
+  CHECK_THROWS_AS(parse_scene("3d-n"), InputError);
+  plan.mus = {0.1, -1.0};
+  CHECK_THROWS_AS(tasks_of(plan, "/tmp"), InputError);
+  plan.mus = {0.1, 0.1};
+  CHECK_THROWS_AS(tasks_of(plan, "/tmp"), InputError);  // the same run twice
+  plan.mus = {0.1};
+  plan.histories = {"reset=0"};
+  CHECK_THROWS_AS(tasks_of(plan, "/tmp"), InputError);
+  plan.histories = {};
+  CHECK_THROWS_AS(tasks_of(plan, "/tmp"), InputError);
+}
+
+TEST_CASE("mean and standard error over seeds", "[sweep]") {
+  const auto m = mean_sem({1.0, 2.0, 3.0, 4.0});
+  CHECK(m.mean == Approx(2.5));
+  CHECK(m.sem == Approx(std::sqrt(5.0 / 3.0 / 4.0)));
+  CHECK(mean_sem({7.0}).sem == 0.0);
+}
+
+namespace {
+
+// phi_c(mu) = 0.64 - 0.02 mu^0.6 and z_c(mu) = 6 - 0.5 mu^0.35 for mu <= 0.1, then values
+// approaching their large-mu limits with dphi_inf = 0.3 dz_inf^1.5.
+std::vector<GroupStats> synthetic_groups() {
+  std::vector<GroupStats> groups;
+  const auto add = [&](double mu, double phi, double z) {
+    GroupStats g;
+    g.key = {3, 1024, "frictional", "static", mu};
+    g.runs = 5;
+    g.phi_c.mean = phi;
+    g.z_c.mean = z;
+    groups.push_back(g);
+  };
+  add(0.0, 0.64, 6.0);
+  for (double mu : {0.001, 0.01, 0.03, 0.1}) add(mu, 0.64 - 0.02 * std::pow(mu, 0.6), 6.0 - 0.5 * std::pow(mu, 0.35));
+  const double z_inf = 4.0, phi_inf = 0.55;
+  for (double mu : {0.2, 0.5, 1.0}) {
+    const double dz = 0.8 / (1.0 + 3.0 * mu);
+    add(mu, phi_inf + 0.3 * std::pow(dz, 1.5), z_inf + dz);
+  }
+  add(10.0, phi_inf, z_inf);
+  return groups;
+}
+
+}  // namespace
+
+TEST_CASE("power laws in mu recover the exponents of exact data", "[sweep]") {
+  const auto laws = power_laws(synthetic_groups(), PowerLawRanges{});
+  REQUIRE(laws.size() == 4);
+  std::map<std::string, PowerLaw> by_name;
+  for (const auto& l : laws) by_name[l.name] = l;
+  CHECK(by_name["dphi_c0_vs_mu"].exponent == Approx(0.6).epsilon(1e-9));
+  CHECK(by_name["dphi_c0_vs_mu"].prefactor == Approx(0.02).epsilon(1e-9));
+  CHECK(by_name["dphi_c0_vs_mu"].points == 4);
+  CHECK(by_name["dz_c0_vs_mu"].exponent == Approx(0.35).epsilon(1e-9));
+  CHECK(by_name["dphi_c0_vs_dz_c0"].exponent == Approx(0.6 / 0.35).epsilon(1e-9));
+  // mu = 0.1 enters the large-mu law too, where it does not follow 0.3 dz^1.5: the default
+  // ranges overlap at 0.1, so ask for mu >= 0.2.
+  const auto large = power_laws(synthetic_groups(), PowerLawRanges{0.1, 0.2});
+  const auto inf = std::find_if(large.begin(), large.end(), [](const auto& l) { return l.name == "dphi_cinf_vs_dz_cinf"; });
+  REQUIRE(inf != large.end());
+  CHECK(inf->points == 3);
+  CHECK(inf->exponent == Approx(1.5).epsilon(1e-9));
+  CHECK(inf->prefactor == Approx(0.3).epsilon(1e-9));
+}
+
+TEST_CASE("the scaling collapse recovers p ~ dphi and z - z_c ~ dphi^1/2", "[sweep]") {
+  std::vector<RunRecord> runs;
+  for (double mu : {0.0, 0.1, 1.0}) {
+    RunRecord r;
+    r.dim = 2;
+    r.n = 512;
+    r.mu = mu;
+    r.prep = "frictional";
+    r.history = "static";
+    r.phi_c = 0.84 - 0.03 * mu;
+    r.z_c = 4.0 - mu;
+    for (double dphi = 1e-2; dphi > 1e-6; dphi *= 0.5)
+      r.trace.push_back({r.phi_c + dphi, (0.2 + mu) * dphi, r.z_c + 3.0 * std::sqrt(dphi)});
+    r.trace.push_back({r.phi_c - 1e-7, 0.0, r.z_c - 1.0});  // below phi_c: left out
+    runs.push_back(r);
+  }
+  const auto c = collapse(runs);
+  REQUIRE(c.size() == 1);
+  CHECK(c[0].alpha == Approx(1.0).epsilon(0.02));  // prefactors differ between mu: scatter
+  CHECK(c[0].beta == Approx(0.5).epsilon(1e-9));
+  CHECK(c[0].pressure_points == 3 * 14);
+}
