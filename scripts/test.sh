@@ -1,8 +1,21 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs the whole test suite with ctest: the fast tests, the CLI tests
-# and the validation runs (label `validation`, several minutes on 2 cores).
+# and the validation runs (label `validation`, several minutes on 2 cores). Then the fast
+# tests again under AddressSanitizer and UndefinedBehaviorSanitizer (CMake preset asan,
+# clang, build-asan/), with the short libFuzzer runs of the input readers (fuzz_*).
+# LOOSEPACK_ASAN=0 skips the sanitizer build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-cd build
-ctest --output-on-failure -j"$(nproc)" "$@"
+(cd build && ctest --output-on-failure -j"$(nproc)" "$@")
+
+if [ "${LOOSEPACK_ASAN:-1}" != 0 ]; then
+  cmake --preset asan >/dev/null
+  cmake --build build-asan -j"$(nproc)"
+  # Symbolised stacks in sanitizer reports; -fno-sanitize-recover already makes UB fatal.
+  if [ -x /usr/lib/llvm-14/bin/llvm-symbolizer ]; then
+    export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer
+  fi
+  export UBSAN_OPTIONS="print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
+  (cd build-asan && ctest --output-on-failure -j"$(nproc)" -L fast)
+fi
