@@ -2,7 +2,8 @@
 # Sets up, builds and runs the whole test suite with ctest: the fast tests, the CLI tests
 # and the validation runs (label `validation`, several minutes on 2 cores). Then the fast
 # tests again under AddressSanitizer and UndefinedBehaviorSanitizer (CMake preset asan,
-# clang, build-asan/), with the short libFuzzer runs of the input readers (fuzz_*).
+# clang, build-asan/), with the short libFuzzer runs of the input readers (fuzz_*), less
+# the four slowest.
 # LOOSEPACK_ASAN=0 skips the sanitizer build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,5 +18,8 @@ if [ "${LOOSEPACK_ASAN:-1}" != 0 ]; then
     export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer
   fi
   export UBSAN_OPTIONS="print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
-  (cd build-asan && ctest --output-on-failure -j"$(nproc)" -L fast)
+  # The frictional decompressions and the bench smoke test run 5x slower sanitized (10 of
+  # the 15 minutes on 2 cores); they run unsanitized above, the rest of the code paths here.
+  (cd build-asan && ctest --output-on-failure -j"$(nproc)" -L fast \
+    -E "every accepted frictional state|frictional checkpoint restores|^cli_friction$|^cli_bench$")
 fi

@@ -155,6 +155,10 @@ nlohmann::json summary_json(const DecompressionConfig& c, const DecompressionRes
       {"force_evaluations", r.force_evals},
       {"wall_seconds", r.wall_seconds},
       {"converged", r.converged},
+      // Frictional runs near their collapse often end the second way: the fit is still valid.
+      {"ending", r.bracketed ? "bracketed: a trial below the resolution unjammed"
+                             : "unresolved: the trials below the resolution did not balance "
+                               "within their budget (stalled or budget exhausted)"},
       {"resolution", c.resolution},
       // The unjamming lies between these two; phi_c above is the extrapolation p -> 0.
       {"unjamming_bracket",

@@ -262,6 +262,7 @@ DecompressionResult decompression_result(const DecompressionConfig& config,
   result.unjammed_trials = progress.unjammed_trials;
   result.unconverged_trials = progress.unconverged_trials;
   result.phi_unjammed = progress.phi_unjammed;
+  result.bracketed = progress.bracketed;
   result.converged = progress.finished && progress.bracketed && result.fit.ok;
   return result;
 }

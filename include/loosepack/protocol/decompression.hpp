@@ -102,6 +102,7 @@ struct DecompressionResult {
   // The unjamming was bracketed to the resolution by an unjammed trial and the fit is
   // defined (every accepted state converged by construction).
   bool converged = false;
+  bool bracketed = false;  // the run ended on an unjammed trial below the resolution
 };
 
 // What became of one trial step.
