@@ -48,7 +48,7 @@ def check(ok, what):
     global failures
     print(("ok   " if ok else "FAIL ") + what)
     failures += 0 if ok else 1
-print("| dim | N | mu | seed | phi_c | z_c | phi unjammed | n_s | converged | force evaluations | wall s |")
+print("| dim | N | mu | seed | phi_c | z_c | last jammed phi (p) | n_s | ending | force evaluations | wall s |")
 print("|---|---|---|---|---|---|---|---|---|---|---|")
 rows = [(3, 1024, "1", s) for s in (1, 2, 3)] + [(3, 1024, "0.1", 1)]
 rows += [(2, 512, mu, s) for mu in ("0", "0.01", "0.1", "1") for s in range(1, seeds_2d + 1)]
@@ -58,8 +58,8 @@ for dim, n, mu, seed in rows:
         print(f"| {dim} | {n} | {mu} | {seed} | - | - | - | - | missing | - | - |")
         continue
     print(f"| {dim} | {n} | {mu} | {seed} | {s['phi_c']:.5f} | {s['z_c']:.3f} | "
-          f"{s['unjamming_bracket']['phi_unjammed']:.5f} | "
-          f"{s['last_jammed']['sliding_fraction']:.3f} | {s['converged']} | "
+          f"{s['unjamming_bracket']['phi_jammed']:.5f} ({s['unjamming_bracket']['pressure_jammed']:.1e}) | "
+          f"{s['last_jammed']['sliding_fraction']:.3f} | {s['ending'].split(':')[0] if 'ending' in s else ('bracketed' if s['converged'] else 'unresolved')} | "
           f"{s['force_evaluations']} | {s['wall_seconds']:.0f} |")
 three = [summary(3, 1024, "1", s) for s in (1, 2, 3)]
 if all(three):
