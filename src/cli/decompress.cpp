@@ -354,7 +354,7 @@ Command add_decompress(CLI::App& app) {
         throw InputError(fmt::format("--resume {}: no checkpoint.json in that folder", dir.string()));
       const auto j = read_json_file(checkpoint);
       try {
-        config = config_from_json(j.at("config"));
+        config = config_from_json(j.at("config"), checkpoint.string());
       } catch (const nlohmann::json::exception& e) {
         throw InputError(fmt::format("{}: malformed checkpoint: {}", checkpoint.string(), e.what()));
       }
