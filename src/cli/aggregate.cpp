@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "loosepack/core/errors.hpp"
 #include "loosepack/io/atomic_file.hpp"
+#include "loosepack/io/shell_quote.hpp"
 #include "loosepack/io/state_json.hpp"
 #include "loosepack/sweep/aggregate.hpp"
 #include "loosepack/sweep/machine.hpp"
@@ -37,8 +38,6 @@ struct AggregateArgs {
   bool no_plots = false;
 };
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
-
 int run_aggregate(const AggregateArgs& a) {
   if (!(a.ranges.small_mu_max > 0.0) || !(a.ranges.large_mu_min > 0.0))
     throw InputError("--small-mu-max and --large-mu-min must be > 0");
@@ -55,9 +54,8 @@ int run_aggregate(const AggregateArgs& a) {
   long evals = 0;
   double run_seconds = 0.0;
   for (const auto& r : runs) {
-    const auto s = read_json_file(r.folder / "summary.json");
-    evals += s.value("force_evaluations", 0L);
-    run_seconds += s.value("wall_seconds", 0.0);
+    evals += r.force_evaluations;
+    run_seconds += r.wall_seconds;
   }
   for (const auto& root : roots)
     if (fs::exists(root / "sweep.json")) sweeps.push_back(read_json_file(root / "sweep.json"));
@@ -73,7 +71,7 @@ int run_aggregate(const AggregateArgs& a) {
   fmt::print(stderr, "aggregate: {} runs ({} unfinished left out) into {}\n", runs.size(), unfinished, a.out);
   fmt::print("{}", table);
   if (a.no_plots) return 0;
-  const std::string cmd = quoted(a.python) + " " + quoted(a.plot_script) + " " + quoted(a.out);
+  const std::string cmd = shell_quoted(a.python) + " " + shell_quoted(a.plot_script) + " " + shell_quoted(a.out);
   if (std::system(cmd.c_str()) != 0)
     fmt::print(stderr, "aggregate: figures not drawn ({} failed; needs python3-matplotlib)\n", cmd);
   return 0;

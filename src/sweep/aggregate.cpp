@@ -89,6 +89,8 @@ RunRecord read_run(const fs::path& folder) {
     s.at("last_jammed").at("sliding_fraction").get_to(r.sliding_fraction);
     r.mean_zeta = s.at("last_jammed").value("mean_zeta", 0.0);
     r.isostatic = s.contains("rigidity") && s["rigidity"].value("verdict", "") == "isostatic";
+    r.force_evaluations = s.value("force_evaluations", 0L);
+    r.wall_seconds = s.value("wall_seconds", 0.0);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(fmt::format("{}: malformed summary: {}", summary_path.string(), e.what()));
   }

@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "loosepack/io/shell_quote.hpp"
+
 namespace loosepack::sweep {
 
 std::string this_command_line() {
@@ -15,7 +17,7 @@ std::string this_command_line() {
   const auto flush = [&] {
     const bool plain = !word.empty() && word.find_first_of(" '\"\\$`*?;&|<>()") == std::string::npos;
     if (!line.empty()) line += ' ';
-    line += plain ? word : "'" + word + "'";
+    line += plain ? word : shell_quoted(word);
     word.clear();
   };
   for (char c : raw) {

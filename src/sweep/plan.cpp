@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "loosepack/core/errors.hpp"
+#include "loosepack/io/shell_quote.hpp"
 #include "loosepack/protocol/decompression.hpp"
 
 namespace loosepack::sweep {
@@ -29,16 +30,6 @@ std::string history_label(const std::string& history) {
   std::string label = history;
   label.erase(std::remove(label.begin(), label.end(), '='), label.end());
   return label;
-}
-
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) {
-    if (c == '\'') q.append("'\\''");
-    else q.push_back(c);
-  }
-  q.push_back('\'');
-  return q;
 }
 
 }  // namespace
@@ -97,8 +88,11 @@ std::vector<Task> tasks_of(const Plan& plan, const std::filesystem::path& out) {
 bool finished(const Task& task) { return std::filesystem::exists(task.folder / "summary.json"); }
 
 std::string command_line(const std::string& executable, const Task& task) {
-  std::string line = quoted(executable);
-  for (const auto& a : task.args) line += " " + quoted(a);
+  std::string line = shell_quoted(executable);
+  for (const auto& a : task.args) {
+    line += ' ';
+    line += shell_quoted(a);
+  }
   return line;
 }
 

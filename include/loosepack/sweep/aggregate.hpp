@@ -30,6 +30,8 @@ struct RunRecord {
   bool converged = false;
   double sliding_fraction = 0.0, mean_zeta = 0.0;
   bool isostatic = false;  // rigidity verdict of the last jammed state
+  long force_evaluations = 0;
+  double wall_seconds = 0.0;
   std::vector<TracePoint> trace;
   std::map<std::string, std::vector<Bin>> histograms;  // force_fn, force_ft, zeta
 };
