@@ -6,7 +6,6 @@
 Reads DIR/traces.csv, DIR/scaling.csv and DIR/summary.csv; writes the charts into DIR and
 the fitted log-log slopes of time-to-tolerance against N into DIR/scaling_slopes.csv.
 """
-import csv
 import math
 import os
 import sys
@@ -16,21 +15,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from plot_common import rows, save  # noqa: E402  (beside this script)
+
 COLOURS = {"fire": "C0", "fire2006": "C1", "cg": "C2", "lbfgs": "C3", "newton": "C4"}
 OUTCOMES = ["converged", "stalled", "line_search_failed", "diverged", "budget_exhausted",
             "not_applicable", "stopped_by_callback"]
 OUTCOME_COLOURS = ["#4caf50", "#ffb300", "#e53935", "#8e24aa", "#1e88e5", "#bdbdbd", "#000000"]
-
-
-def rows(path):
-    with open(path) as f:
-        return list(csv.DictReader(f))
-
-
-def save(fig, out, name):
-    for ext in ("png", "svg"):
-        fig.savefig(os.path.join(out, f"{name}.{ext}"), dpi=110, bbox_inches="tight")
-    plt.close(fig)
 
 
 def speed_accuracy(out):

@@ -15,7 +15,6 @@ Reads DIR/jamming_points.csv, states.csv and distributions.csv and writes:
   z_phi_mu1_<D>d        z against phi at mu = 1 for each history, with mu = 0
 Figures whose data the aggregate does not hold are skipped.
 """
-import csv
 import math
 import os
 import sys
@@ -26,18 +25,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-
-def rows(path):
-    if not os.path.exists(path):
-        return []
-    with open(path) as f:
-        return list(csv.DictReader(f))
+from plot_common import rows, save  # noqa: E402  (beside this script)
 
 
-def save(fig, out, name):
-    for ext in ("png", "svg"):
-        fig.savefig(os.path.join(out, f"{name}.{ext}"), dpi=110, bbox_inches="tight")
-    plt.close(fig)
+def rows_if_present(path):
+    return rows(path) if os.path.exists(path) else []
 
 
 def series_key(r):
@@ -252,9 +244,9 @@ def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
     out = sys.argv[1]
-    points = rows(os.path.join(out, "jamming_points.csv"))
-    states = rows(os.path.join(out, "states.csv"))
-    dist = rows(os.path.join(out, "distributions.csv"))
+    points = rows_if_present(os.path.join(out, "jamming_points.csv"))
+    states = rows_if_present(os.path.join(out, "states.csv"))
+    dist = rows_if_present(os.path.join(out, "distributions.csv"))
     if not points:
         sys.exit(f"{out}: no jamming_points.csv (run loosepack aggregate first)")
     jamming_points(out, points)

@@ -1,7 +1,7 @@
 // loosepack aggregate: merges finished run folders (of sweeps or single decompressions)
 // into jamming points with errors, power laws, the scaling collapse and distributions,
 // then draws the figures (benchmarks/plot_sweep.py with matplotlib).
-#include <cstdlib>
+
 #include <ctime>
 #include <filesystem>
 #include <memory>
@@ -14,10 +14,10 @@
 #include "commands.hpp"
 #include "loosepack/core/errors.hpp"
 #include "loosepack/io/atomic_file.hpp"
-#include "loosepack/io/shell_quote.hpp"
 #include "loosepack/io/state_json.hpp"
 #include "loosepack/sweep/aggregate.hpp"
 #include "loosepack/sweep/machine.hpp"
+#include "figures.hpp"
 #include "run_folder.hpp"
 
 #ifndef LOOSEPACK_SWEEP_PLOT_SCRIPT
@@ -71,9 +71,7 @@ int run_aggregate(const AggregateArgs& a) {
   fmt::print(stderr, "aggregate: {} runs ({} unfinished left out) into {}\n", runs.size(), unfinished, a.out);
   fmt::print("{}", table);
   if (a.no_plots) return 0;
-  const std::string cmd = shell_quoted(a.python) + " " + shell_quoted(a.plot_script) + " " + shell_quoted(a.out);
-  if (std::system(cmd.c_str()) != 0)
-    fmt::print(stderr, "aggregate: figures not drawn ({} failed; needs python3-matplotlib)\n", cmd);
+  draw_figures("aggregate", a.python, a.plot_script, a.out);
   return 0;
 }
 

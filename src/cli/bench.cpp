@@ -13,7 +13,7 @@
 #include "loosepack/bench/suite.hpp"
 #include "loosepack/core/errors.hpp"
 #include "loosepack/io/atomic_file.hpp"
-#include "loosepack/io/shell_quote.hpp"
+#include "figures.hpp"
 #include "run_folder.hpp"
 
 #ifndef LOOSEPACK_SCENES_DIR
@@ -45,7 +45,6 @@ std::string load_average() {
   return a + " " + b + " " + c;
 }
 
-// Shell-quotes a path for std::system.
 int run(const BenchArgs& a) {
   if (a.repeats == 0 || a.repeats < -1) throw InputError(fmt::format("--repeats must be >= 1, got {}", a.repeats));
   if (!std::filesystem::is_directory(a.scenes))
@@ -69,10 +68,7 @@ int run(const BenchArgs& a) {
   fmt::print(stderr, "bench: {} runs and {} scaling runs in {:.1f} s; CSV in {}\n",
              result.runs.size(), result.scaling.size(), result.wall_seconds, a.out);
   if (a.no_plots) return 0;
-  // Charts are optional (the CSV is the result): a missing matplotlib is reported, not fatal.
-  const std::string cmd = shell_quoted(a.python) + " " + shell_quoted(a.plot_script) + " " + shell_quoted(a.out);
-  if (std::system(cmd.c_str()) != 0)
-    fmt::print(stderr, "bench: charts not drawn ({} failed; needs python3-matplotlib)\n", cmd);
+  draw_figures("bench", a.python, a.plot_script, a.out);
   return 0;
 }
 
