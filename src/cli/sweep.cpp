@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <thread>

@@ -1,6 +1,7 @@
 #include "loosepack/sweep/process_pool.hpp"
 
 #include <chrono>
+#include <cerrno>
 #include <csignal>
 #include <cstdlib>
 #include <map>
