@@ -149,4 +149,44 @@ TEST_CASE("a frictional checkpoint restores the springs bit for bit", "[friction
   CHECK(steps >= 3);
 }
 
+TEST_CASE("a step that did not converge is not retried from the next state",
+          "[friction][protocol]") {
+  int checked = 0, unconverged = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    auto config = small_config<2>(1.0, seed);
+    // A short stall window makes trials fail far from the collapse too, where the step
+    // proposed from the pressure is large.
+    config.minimiser.stall_window = 1000;
+    config.max_step = 2e-2;
+    auto progress = prepare_decompression<2>(config);
+    // (step of the trial, outcome), the step measured from the state it started from.
+    std::vector<std::pair<double, TrialOutcome>> trials;
+    DecompressionHooks<2> hooks;
+    hooks.after_step = [&](const DecompressionProgress<2>& p, const TrialReport& trial) {
+      if (trial.outcome == TrialOutcome::Finished) return;
+      const auto& trace = p.trace;
+      const double start = trial.outcome == TrialOutcome::Accepted
+                               ? trace[trace.size() - 2].measures.phi
+                               : trace.back().measures.phi;
+      trials.emplace_back(start - trial.phi, trial.outcome);
+    };
+    continue_decompression<2>(config, progress, hooks);
+    unconverged += progress.unconverged_trials;
+    // After a trial of step s that did not converge, the next steps stay below s / 2 until
+    // as many acceptances have doubled the bound back.
+    for (std::size_t k = 0; k < trials.size(); ++k) {
+      if (trials[k].second != TrialOutcome::Unconverged) continue;
+      double bound = 0.5 * trials[k].first;
+      for (std::size_t m = k + 1; m < trials.size() && trials[m].second != TrialOutcome::Unconverged; ++m) {
+        INFO("seed " << seed << " trial " << m);
+        CHECK(trials[m].first <= bound * (1.0 + 1e-9));
+        ++checked;
+        if (trials[m].second == TrialOutcome::Accepted) bound *= 2.0;
+      }
+    }
+  }
+  CHECK(unconverged > 0);
+  CHECK(checked > 0);
+}
+
 }  // namespace loosepack

@@ -224,11 +224,13 @@ void continue_decompression(const DecompressionConfig& config, DecompressionProg
     progress.force_evals += r.summary.force_evals;
     progress.wall_seconds += r.seconds;
     if (r.unjammed || !r.summary.converged()) {
-      // Keep the last jammed state; try half the step from there. Only an unjamming caps
-      // later steps: a relaxation that stalled says nothing about the distance to phi_c
-      // (frictional ones stall at any pressure).
+      // Keep the last jammed state; try half the step from there. An unjamming caps every
+      // later step (the distance to phi_c is known to be smaller); a relaxation that stalled
+      // caps only the next ones (frictional ones stall at any pressure, so it says nothing
+      // about the distance to phi_c).
       (r.unjammed ? progress.unjammed_trials : progress.unconverged_trials) += 1;
       progress.step_size *= 0.5;
+      if (!r.unjammed) progress.retry_ceiling = progress.step_size;
       if (r.unjammed) {
         progress.step_ceiling = progress.step_size;
         progress.phi_unjammed = phi_trial;
@@ -241,7 +243,16 @@ void continue_decompression(const DecompressionConfig& config, DecompressionProg
     progress.jammed = std::move(r.packing);
     // (Checkpoints of earlier versions lowered the ceiling on stalls too.)
     if (progress.unjammed_trials == 0) progress.step_ceiling = config.max_step;
-    progress.step_size = next_step(config, progress.trace, progress.step_size, progress.step_ceiling);
+    // Near a frictional collapse the steps that stalled from one state stall from the next as
+    // well; retrying them at once cost most of a run's evaluations (four failed trials per
+    // accepted step in 2D N = 256 at mu = 1).
+    double ceiling = progress.step_ceiling;
+    if (progress.retry_ceiling > 0.0) {
+      ceiling = std::min(ceiling, progress.retry_ceiling);
+      progress.retry_ceiling *= 2.0;
+      if (progress.retry_ceiling >= config.max_step) progress.retry_ceiling = 0.0;
+    }
+    progress.step_size = next_step(config, progress.trace, progress.step_size, ceiling);
     report(TrialOutcome::Accepted, phi_trial, r.summary);
   }
 }
