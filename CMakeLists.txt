@@ -46,6 +46,8 @@ add_library(loosepack_core
   src/bench/run.cpp
   src/bench/suite.cpp
   src/bench/csv.cpp
+  src/bench/plan.cpp
+  src/bench/record.cpp
   src/io/state_json.cpp
   src/io/xyz.cpp
   src/protocol/decompression.cpp

@@ -23,9 +23,20 @@ OUTCOMES = ["converged", "stalled", "line_search_failed", "diverged", "budget_ex
 OUTCOME_COLOURS = ["#4caf50", "#ffb300", "#e53935", "#8e24aa", "#1e88e5", "#bdbdbd", "#000000"]
 
 
+def no_chart(out, name):
+    """No rows for this chart (a bench run with --scene or --method): none drawn, and none
+    left from an earlier bench in the folder."""
+    for ext in ("png", "svg"):
+        path = os.path.join(out, f"{name}.{ext}")
+        if os.path.exists(path):
+            os.remove(path)
+
+
 def speed_accuracy(out):
     traces = rows(os.path.join(out, "traces.csv"))
     scenes = list(dict.fromkeys(r["scene"] for r in traces))
+    if not scenes:
+        return no_chart(out, "speed_accuracy")
     cols = min(3, len(scenes))
     nrows = math.ceil(len(scenes) / cols)
     fig, axes = plt.subplots(nrows, cols, figsize=(5 * cols, 3.8 * nrows), squeeze=False)
@@ -63,8 +74,8 @@ def fit_slope(ns, ts):
 
 def scaling(out):
     data = rows(os.path.join(out, "scaling.csv"))
-    fig, ax = plt.subplots(figsize=(6, 4.5))
     slopes = []
+    fig, ax = plt.subplots(figsize=(6, 4.5)) if data else (None, None)
     for m in dict.fromkeys(r["method"] for r in data):
         pts = sorted((int(r["n"]), float(r["wall_seconds"]), int(r["force_evals"])) for r in data
                      if r["method"] == m and r["termination"] in ("converged", "stalled"))
@@ -75,12 +86,16 @@ def scaling(out):
         per_eval = fit_slope(ns, [t / e for t, e in zip(ts, evals)])
         slopes.append((m, len(ns), ns[0], ns[-1], s, per_eval))
         ax.plot(ns, ts, "o-", color=COLOURS.get(m), label=f"{m}: slope {s:.2f}")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("N (3D, phi = 0.65, random start)")
-    ax.set_ylabel("time to tolerance (s)")
-    ax.legend()
-    save(fig, out, "scaling")
+    if data:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("N (3D, phi = 0.65, random start)")
+        ax.set_ylabel("time to tolerance (s)")
+        if slopes:
+            ax.legend()
+        save(fig, out, "scaling")
+    else:
+        no_chart(out, "scaling")
     with open(os.path.join(out, "scaling_slopes.csv"), "w") as f:
         f.write("method,points,n_min,n_max,slope_time,slope_time_per_eval\n")
         for m, k, a, b, s, pe in slopes:
@@ -89,6 +104,8 @@ def scaling(out):
 
 def failure_map(out):
     data = rows(os.path.join(out, "summary.csv"))
+    if not data:
+        return no_chart(out, "failure_map")
     scenes = list(dict.fromkeys(r["scene"] for r in data))
     methods = list(dict.fromkeys(r["method"] for r in data))
     cell = {(r["scene"], r["method"]): r for r in data}

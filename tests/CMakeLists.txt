@@ -19,6 +19,7 @@ add_executable(loosepack_tests
   test_friction_protocol.cpp
   test_bench_newton.cpp
   test_bench_suite.cpp
+  test_bench_record.cpp
   test_sweep.cpp
   test_memory_limit.cpp
 )
@@ -38,6 +39,9 @@ set_tests_properties(cli_friction PROPERTIES LABELS fast TIMEOUT 600)
 
 add_test(NAME cli_bench COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bench_test.sh $<TARGET_FILE:loosepack>)
 set_tests_properties(cli_bench PROPERTIES LABELS fast TIMEOUT 600)
+
+add_test(NAME cli_bench_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bench_resume_test.sh $<TARGET_FILE:loosepack>)
+set_tests_properties(cli_bench_resume PROPERTIES LABELS fast TIMEOUT 300)
 
 add_test(NAME cli_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input_test.sh $<TARGET_FILE:loosepack>)
 set_tests_properties(cli_bad_input PROPERTIES LABELS fast TIMEOUT 300)

@@ -1,5 +1,7 @@
 #include "loosepack/bench/scene.hpp"
 
+#include <algorithm>
+
 #include "loosepack/io/state_json.hpp"
 
 namespace loosepack::bench {
@@ -32,29 +34,61 @@ Scene random_scene(int dim, int n, double phi, std::uint64_t seed) {
   return s;
 }
 
-std::vector<Scene> suite_scenes(const std::filesystem::path& dir, bool quick) {
-  struct Entry {
-    const char* name;
-    const char* group;
-    bool quick;
-  };
-  static const Entry table[] = {
-      {"s3d_065", "shared", true},          {"s2d_086", "shared", true},
-      {"s3d_070", "shared", false},         {"s3d_065_big", "shared", false},
-      {"nj2d_1e-4", "near_jamming", true},  {"nj2d_1e-6", "near_jamming", false},
-      {"nj3d_1e-4", "near_jamming", false}, {"nj3d_1e-6", "near_jamming", false},
-      {"f3d_mu0.1", "frictional", false},   {"f3d_mu1", "frictional", false},
-      {"f2d_mu0.5", "frictional", true},
-  };
+namespace {
+
+struct SuiteEntry {
+  const char* name;
+  const char* group;
+  bool quick;
+};
+constexpr SuiteEntry suite_table[] = {
+    {"s3d_065", "shared", true},          {"s2d_086", "shared", true},
+    {"s3d_070", "shared", false},         {"s3d_065_big", "shared", false},
+    {"nj2d_1e-4", "near_jamming", true},  {"nj2d_1e-6", "near_jamming", false},
+    {"nj3d_1e-4", "near_jamming", false}, {"nj3d_1e-6", "near_jamming", false},
+    {"f3d_mu0.1", "frictional", false},   {"f3d_mu1", "frictional", false},
+    {"f2d_mu0.5", "frictional", true},
+};
+
+std::vector<int> scaling_sizes(bool quick) {
+  std::vector<int> sizes;
+  for (int n = 256; n <= (quick ? 1024 : 65536); n *= 4) sizes.push_back(n);
+  return sizes;
+}
+
+std::string scaling_name(int n) { return "random3d_n" + std::to_string(n); }
+
+bool selected(const std::vector<std::string>& only, const std::string& name) {
+  return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
+}
+
+}  // namespace
+
+std::vector<std::string> suite_scene_names(bool quick) {
+  std::vector<std::string> names;
+  for (const auto& e : suite_table)
+    if (e.quick || !quick) names.emplace_back(e.name);
+  return names;
+}
+
+std::vector<std::string> scaling_scene_names(bool quick) {
+  std::vector<std::string> names;
+  for (int n : scaling_sizes(quick)) names.push_back(scaling_name(n));
+  return names;
+}
+
+std::vector<Scene> suite_scenes(const std::filesystem::path& dir, bool quick,
+                                const std::vector<std::string>& only) {
   std::vector<Scene> scenes;
-  for (const auto& e : table)
-    if (e.quick || !quick) scenes.push_back(load_scene(dir, e.name, e.group));
+  for (const auto& e : suite_table)
+    if ((e.quick || !quick) && selected(only, e.name)) scenes.push_back(load_scene(dir, e.name, e.group));
   return scenes;
 }
 
-std::vector<Scene> scaling_scenes(bool quick) {
+std::vector<Scene> scaling_scenes(bool quick, const std::vector<std::string>& only) {
   std::vector<Scene> scenes;
-  for (int n = 256; n <= (quick ? 1024 : 65536); n *= 4) scenes.push_back(random_scene(3, n, 0.65, 1));
+  for (int n : scaling_sizes(quick))
+    if (selected(only, scaling_name(n))) scenes.push_back(random_scene(3, n, 0.65, 1));
   return scenes;
 }
 

@@ -28,8 +28,14 @@ Scene random_scene(int dim, int n, double phi, std::uint64_t seed);
 
 // The scenes of the suite, read from dir (data/scenes; benchmarks/make_scenes.sh made the
 // near-jamming and frictional ones). quick: the two target scenes, one near-jamming and one
-// frictional scene. Scaling: 3D phi = 0.65, N = 256..65536 (quick: 256 and 1024), seed 1.
-std::vector<Scene> suite_scenes(const std::filesystem::path& dir, bool quick);
-std::vector<Scene> scaling_scenes(bool quick);
+// frictional scene. Scaling: 3D phi = 0.65, N = 256..65536 (quick: 256 and 1024), seed 1,
+// named random3d_nN. With `only` not empty, just the scenes named in it (in suite order).
+std::vector<Scene> suite_scenes(const std::filesystem::path& dir, bool quick,
+                                const std::vector<std::string>& only = {});
+std::vector<Scene> scaling_scenes(bool quick, const std::vector<std::string>& only = {});
+
+// The names of those scenes, in the same order, without loading or building them.
+std::vector<std::string> suite_scene_names(bool quick);
+std::vector<std::string> scaling_scene_names(bool quick);
 
 }  // namespace loosepack::bench

@@ -1,28 +1,42 @@
 #pragma once
 // The whole benchmark: every method on every scene (repeated for medians), the failure
-// probes, and the scaling runs; then the CSV files the charts are drawn from.
+// probes, and the scaling runs, each written as a record when it ends so that an
+// interrupted benchmark can resume; then the CSV files the charts are drawn from.
 #include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "loosepack/bench/plan.hpp"
 #include "loosepack/bench/run.hpp"
 
 namespace loosepack::bench {
 
 struct SuiteConfig {
-  bool quick = false;
-  int repeats = 3;
-  std::filesystem::path scenes_dir;
+  PlanConfig plan;
+  // Where each finished run is written (record.hpp), one file per run; empty: nowhere.
+  std::filesystem::path records_dir;
+  // Reuse the records in records_dir of runs of this plan made with the same settings;
+  // otherwise records_dir is emptied first.
+  bool resume = false;
   std::function<void(const std::string&)> log;  // one line per run; may be empty
 };
 
 struct SuiteResult {
   std::vector<RunResult> runs;     // scenes x methods x repeats, then the probes
   std::vector<RunResult> scaling;  // scaling scenes x methods x repeats
-  double wall_seconds = 0.0;
+  double wall_seconds = 0.0;       // of this invocation
+  double run_seconds = 0.0;        // the runs' own wall times summed, reused runs included
+  int reused_runs = 0;             // taken from records
 };
 
+// Runs the plan. With config.resume, first reads every record in records_dir and throws
+// InputError naming the file of one that does not parse; a record of a run of the plan with
+// the same settings (quick, repeats, budget) is reused instead of run. The reference
+// minimum of a scene is computed only when one of its runs is run.
+SuiteResult run_plan(const Plan& plan, const SuiteConfig& config);
+
+// run_plan(make_plan(config.plan), config).
 SuiteResult run_suite(const SuiteConfig& config);
 
 // runs.csv (one row per run), summary.csv (medians per scene and method), traces.csv
