@@ -54,8 +54,13 @@ inline Eigen::Matrix<double, 1, 1> normal_cross(const Vec<2>& n, const Vec<2>& f
 // on i is then -k_t xi, of magnitude mu f_n exactly; a spring within the cone is untouched.
 template <int D>
 inline bool project_onto_coulomb_cone(Vec<D>& xi, double kt, double mu, double fn) {
+  return project_onto_coulomb_cone(xi, xi.norm(), kt, mu, fn);
+}
+
+// The same with |xi| already known.
+template <int D>
+inline bool project_onto_coulomb_cone(Vec<D>& xi, double length, double kt, double mu, double fn) {
   const double limit = mu * fn;
-  const double length = xi.norm();
   if (!(kt * length > limit)) return false;
   xi *= limit / (kt * length);
   return true;
@@ -78,7 +83,7 @@ inline TangentialForce<D> tangential_force(const Vec<D>& xi0, const Vec<D>& du, 
   TangentialForce<D> t;
   t.spring = transport_spring(xi0, n) + (du - du.dot(n) * n);
   t.trial_length = t.spring.norm();
-  t.sliding = project_onto_coulomb_cone(t.spring, kt, mu, fn);
+  t.sliding = project_onto_coulomb_cone(t.spring, t.trial_length, kt, mu, fn);
   t.force = -kt * t.spring;
   return t;
 }

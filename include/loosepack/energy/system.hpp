@@ -131,7 +131,10 @@ class System {
   void refresh(const Eigen::VectorXd& x);
   void gather_internal_x();
   double evaluate_frictional(const Eigen::VectorXd& x, Eigen::VectorXd& force);
-  TangentialForce<D> contact_tangential(int index, int a, int b, const Vec<D>& n, double fn) const
+  // Inlined into the pair loop: a call returning the struct through memory cost a quarter
+  // of a frictional evaluation.
+  [[gnu::always_inline]] inline TangentialForce<D> contact_tangential(int index, int a, int b,
+                                                                      const Vec<D>& n, double fn) const
     requires(Tangential::has_springs);
   // Points every list pair at its committed spring; after each list build.
   void map_springs();
