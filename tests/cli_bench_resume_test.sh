@@ -81,6 +81,11 @@ same_csv "$work/first" "$out" timeless && pass || fail "partial resume: CSV file
 if small --resume --repeats 2 2> "$work/repeats.err"; then pass; else fail "--repeats 2: exit $?"; fi
 grep -q ' reused$' "$work/repeats.err" && fail "--repeats 2 reused a record of --repeats 1" || pass
 [ "$(ls "$out/records" | wc -l)" = 4 ] && pass || fail "--repeats 2: $(ls "$out/records")"
+# A first repeat slower than --repeat-below is not repeated.
+if small --resume --repeats 2 --repeat-below 1e-9 2> "$work/below.err"; then pass; else fail "--repeat-below: exit $?"; fi
+[ "$(grep -c 'not repeated: the first took' "$work/below.err")" = 2 ] && pass || fail "--repeat-below: $(cat "$work/below.err")"
+[ "$(grep -c '^1,' "$out/runs.csv")" = 0 ] && pass || fail "--repeat-below: repeat 1 in runs.csv"
+grep -q '"skipped_repeats": 2' "$out/bench.json" && pass || fail "--repeat-below: bench.json $(cat "$out/bench.json")"
 
 # 5. Bad input: exit 2, a message naming the bad value, and the records left as they were.
 expect_refusal() {  # expect_refusal WHAT PATTERN ARGS...

@@ -82,15 +82,27 @@ SuiteResult run_plan(const Plan& plan, const SuiteConfig& config) {
   };
   std::vector<Reference> references(plan.scenes.size());
   SuiteResult out;
+  std::map<std::string, double> first_repeat_seconds;  // by kind, scene and method
   for (const PlannedRun& p : plan.runs) {
     const Scene& scene = plan.scenes[p.scene];
     auto& results = p.kind == "scaling" ? out.scaling : out.runs;
+    const std::string run_key = p.kind + "/" + scene.name + "/" + p.method.name;
+    if (p.repeat > 0) {
+      const auto first = first_repeat_seconds.find(run_key);
+      if (first != first_repeat_seconds.end() && first->second >= config.repeat_below) {
+        ++out.skipped_repeats;
+        say(config, fmt::format("{:<12} {:<17} #{}  not repeated: the first took {:.1f} s (>= {:g} s)",
+                                scene.name, p.method.name, p.repeat, first->second, config.repeat_below));
+        continue;
+      }
+    }
     const RecordSettings settings{config.plan.quick, config.plan.repeats, p.method.options.max_force_evals};
     const std::string file = record_file_name(p.kind, scene.name, p.method.name, p.repeat);
     if (const auto it = records.find(file); it != records.end()) {
       const RunRecord& r = it->second;
       if (r.settings == settings && r.run.dim == scene.dim() && r.run.n == scene.size()) {
         results.push_back(r.run);
+        if (p.repeat == 0) first_repeat_seconds[run_key] = r.run.wall_seconds;
         ++out.reused_runs;
         say(config, results.back(), "  reused");
         continue;
@@ -107,6 +119,7 @@ SuiteResult run_plan(const Plan& plan, const SuiteConfig& config) {
       say(config, fmt::format("{:<12} reference minimum  {:.3f} s", scene.name, seconds_since(r0)));
     }
     results.push_back(run_method(scene, p.method, p.repeat, ref.x, ref.energy));
+    if (p.repeat == 0) first_repeat_seconds[run_key] = results.back().wall_seconds;
     if (keep)
       write_file_atomically(config.records_dir / file,
                             record_to_json({p.kind, settings, results.back()}).dump(1) + "\n");

@@ -31,6 +31,7 @@ struct BenchArgs {
   bool quick = false;
   std::string out = "runs/bench";
   int repeats = -1;  // default: 1 quick, 3 full
+  double repeat_below = 10.0;
   std::string scenes = LOOSEPACK_SCENES_DIR;
   std::string plot_script = LOOSEPACK_PLOT_SCRIPT;
   std::string python = "/usr/bin/python3";  // Debian's, where python3-matplotlib lives
@@ -51,6 +52,8 @@ std::string load_average() {
 
 int run(const BenchArgs& a) {
   if (a.repeats == 0 || a.repeats < -1) throw InputError(fmt::format("--repeats must be >= 1, got {}", a.repeats));
+  if (!(a.repeat_below > 0.0))  // NaN too
+    throw InputError(fmt::format("--repeat-below must be > 0 seconds, got {}", a.repeat_below));
   if (!std::filesystem::is_directory(a.scenes))
     throw InputError(fmt::format("--scenes: no such folder '{}'", a.scenes));
 
@@ -62,6 +65,7 @@ int run(const BenchArgs& a) {
   config.plan.methods = a.method_filter;
   config.records_dir = std::filesystem::path(a.out) / "records";
   config.resume = a.resume;
+  config.repeat_below = a.repeat_below;
   if (!a.quiet) config.log = [](const std::string& line) { fmt::print(stderr, "{}\n", line); };
   // Bad names are refused before the output folder is touched.
   const bench::Plan plan = bench::make_plan(config.plan);
@@ -71,6 +75,8 @@ int run(const BenchArgs& a) {
   bench::write_csv(result, a.out);
   const nlohmann::json meta = {{"quick", a.quick},
                                {"repeats", config.plan.repeats},
+                               {"repeat_below_seconds", a.repeat_below},
+                               {"skipped_repeats", result.skipped_repeats},
                                {"scenes", a.scene_filter},
                                {"methods", a.method_filter},
                                {"resume", a.resume},
@@ -95,6 +101,9 @@ Command add_bench(CLI::App& app) {
   sub->add_flag("--quick", args->quick, "Small suite (under 2 minutes), one repeat");
   sub->add_option("--out", args->out, "Output folder")->capture_default_str();
   sub->add_option("--repeats", args->repeats, "Repeats per run for medians (default 1 quick, 3 full)");
+  sub->add_option("--repeat-below", args->repeat_below,
+                  "Repeat a run only if its first repeat took less than this many seconds")
+      ->capture_default_str();
   sub->add_option("--scenes", args->scenes, "Folder of the scene files")->capture_default_str();
   sub->add_option("--plot-script", args->plot_script, "Chart script")->capture_default_str();
   sub->add_option("--python", args->python, "Python with matplotlib for the charts")->capture_default_str();

@@ -19,6 +19,10 @@ struct SuiteConfig {
   // Reuse the records in records_dir of runs of this plan made with the same settings;
   // otherwise records_dir is emptied first.
   bool resume = false;
+  // A run is repeated only while its first repeat took less than this (seconds): the wall
+  // time of a run of minutes varies by a few per cent, and its repeats would make up most
+  // of the full suite's time.
+  double repeat_below = 10.0;
   std::function<void(const std::string&)> log;  // one line per run; may be empty
 };
 
@@ -28,6 +32,7 @@ struct SuiteResult {
   double wall_seconds = 0.0;       // of this invocation
   double run_seconds = 0.0;        // the runs' own wall times summed, reused runs included
   int reused_runs = 0;             // taken from records
+  int skipped_repeats = 0;         // not run: the first repeat took repeat_below or more
 };
 
 // Runs the plan. With config.resume, first reads every record in records_dir and throws
