@@ -18,12 +18,17 @@ kill -9 "$sweep_pid"
 wait "$sweep_pid" 2>/dev/null
 sleep 0.3
 if pgrep -f "decompress.*$work/sweep" >/dev/null; then fail "children of a killed sweep still run"; else pass; fi
+# Its session is on record (written as it starts and after every run), not ended.
+python3 -c "import json,sys; j=json.load(open('$work/sweep/sweep.json')); s=j['sessions']; sys.exit(not (len(s)==1 and s[0]['ended'] is False))" \
+  && pass || fail "killed sweep: no unended session in sweep.json"
 "$bin" sweep "${args[@]}" --jobs 2 --quiet
 rc=$?
 [ "$rc" -le 1 ] && pass || fail "resumed sweep exit $rc"
 n=$(ls "$work"/sweep/*/summary.json 2>/dev/null | wc -l)
 [ "$n" -eq 4 ] && pass || fail "resumed sweep: $n of 4 runs finished"
-[ -f "$work/sweep/sweep.json" ] && pass || fail "no sweep.json"
+python3 -c "import json,sys; j=json.load(open('$work/sweep/sweep.json')); s=j['sessions']
+sys.exit(not (len(s)==2 and s[1]['ended'] and s[1]['ran']==s[1]['to_run'] and abs(j['wall_seconds']-sum(x['wall_seconds'] for x in s))<1e-9))" \
+  && pass || fail "sweep.json after the resumed sweep: $(cat "$work/sweep/sweep.json")"
 
 # Finished runs are skipped; the task list holds only the runs still to do, and running a
 # task line (as GNU parallel or a Slurm array would) finishes that run.

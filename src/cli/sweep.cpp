@@ -103,28 +103,38 @@ int run_sweep(const SweepArgs& a) {
   const std::time_t started_at = std::time(nullptr);
   std::size_t done = 0;
   std::vector<std::string> failed;
+  // One record per session, rewritten after every run, so that a killed sweep's time is
+  // kept up to its last finished run; a resumed sweep's time is the sum over sessions.
+  const fs::path record = fs::path(a.out) / "sweep.json";
+  nlohmann::json j = fs::exists(record) ? read_json_file(record) : nlohmann::json::object();
+  const std::size_t session = j.contains("sessions") ? j["sessions"].size() : 0;
+  const auto write_record = [&](bool ended) {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    j["sessions"][session] = {{"command", sweep::this_command_line()},
+                              {"started", sweep::utc_time(started_at)},
+                              {"wall_seconds", wall},
+                              {"processes", jobs},
+                              {"runs", tasks.size()},
+                              {"to_run", pending.size()},
+                              {"ran", done},
+                              {"ended", ended},
+                              {"failed", failed},
+                              {"machine", sweep::machine_description()}};
+    double total = 0.0;
+    for (const auto& s : j["sessions"]) total += s.value("wall_seconds", 0.0);
+    j["wall_seconds"] = total;
+    write_file_atomically(record, j.dump(2) + "\n");
+    return wall;
+  };
+  write_record(false);
   sweep::run_jobs(pending, jobs, [&](const sweep::JobResult& r) {
     const auto& task = *pending_tasks[r.index];
     ++done;
     if (r.exit_code != 0) failed.push_back(task.name);
+    write_record(false);
     if (!a.quiet) fmt::print(stderr, "[{}/{}] {}\n", done, pending.size(), result_line(task, r));
   });
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  // One record per session: a resumed sweep's time is the sum over them.
-  const fs::path record = fs::path(a.out) / "sweep.json";
-  nlohmann::json j = fs::exists(record) ? read_json_file(record) : nlohmann::json::object();
-  j["sessions"].push_back({{"command", sweep::this_command_line()},
-                           {"started", sweep::utc_time(started_at)},
-                           {"wall_seconds", wall},
-                           {"processes", jobs},
-                           {"runs", tasks.size()},
-                           {"ran", pending.size()},
-                           {"failed", failed},
-                           {"machine", sweep::machine_description()}});
-  double total = 0.0;
-  for (const auto& s : j["sessions"]) total += s.value("wall_seconds", 0.0);
-  j["wall_seconds"] = total;
-  write_file_atomically(record, j.dump(2) + "\n");
+  const double wall = write_record(true);
   if (!a.quiet)
     fmt::print(stderr, "sweep: {} runs in {:.0f} s ({} did not converge or failed)\n", pending.size(),
                wall, failed.size());
