@@ -65,7 +65,16 @@ add_library(loosepack_core
   src/sweep/machine.cpp
   src/sweep/aggregate.cpp
 )
-target_include_directories(loosepack_core PUBLIC include PRIVATE ${SUITESPARSE_INCLUDE_DIR})
+# The version and git commit every result file records (loosepack/build_info.hpp).
+set(LOOSEPACK_BUILD_INFO ${CMAKE_BINARY_DIR}/generated/loosepack/build_info.hpp)
+add_custom_target(build_info ALL
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUT=${LOOSEPACK_BUILD_INFO} -P ${CMAKE_SOURCE_DIR}/cmake/write_build_info.cmake
+  BYPRODUCTS ${LOOSEPACK_BUILD_INFO}
+  COMMENT "build info")
+add_dependencies(loosepack_core build_info)
+target_include_directories(loosepack_core PUBLIC include ${CMAKE_BINARY_DIR}/generated
+  PRIVATE ${SUITESPARSE_INCLUDE_DIR})
 target_link_libraries(loosepack_core PUBLIC Eigen3::Eigen NLopt::nlopt nlohmann_json::nlohmann_json fmt::fmt
   ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 target_link_libraries(loosepack_core PRIVATE Spectra::Spectra)

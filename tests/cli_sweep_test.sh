@@ -63,6 +63,13 @@ grep -q "| 2 | 32 | frictional | static | 0.5 | 3 |" "$work/agg.md" && pass || f
 grep -q "| 2 | 32 | frictional | static | 0 | 3 |" "$work/agg.md" && pass || fail "no mu = 0 row with 3 runs"
 grep -q '"sweeps"' "$work/agg/provenance.json" && grep -q "sweep --mu 0,0.5" "$work/agg/provenance.json" \
   && pass || fail "provenance does not name the sweep command"
+# Every run and the aggregate name the build: version and git commit.
+commit=$("$bin" --version | sed -n 's/^loosepack [0-9.]* (\(.*\))$/\1/p')
+[ -n "$commit" ] && pass || fail "--version names no commit: $("$bin" --version)"
+grep -q "\"commit\": \"$commit\"" "$work/sweep/2d-n32-mu0-frictional-static-seed1/summary.json" \
+  && pass || fail "summary.json does not name the commit $commit"
+python3 -c "import json,sys; p=json.load(open('$work/agg/provenance.json')); sys.exit(p['runs_by_commit'] != {'$commit': 6})" \
+  && pass || fail "provenance runs_by_commit: $(grep -A3 runs_by_commit "$work/agg/provenance.json")"
 # One run folder is an aggregate too; an empty folder or a malformed summary is refused.
 "$bin" aggregate "$work/sweep/2d-n32-mu0-frictional-static-seed1" --out "$work/agg1" --no-plots >/dev/null 2>&1 \
   && pass || fail "aggregate of one run folder"

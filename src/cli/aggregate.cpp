@@ -4,6 +4,7 @@
 
 #include <ctime>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -53,9 +54,11 @@ int run_aggregate(const AggregateArgs& a) {
   nlohmann::json sweeps = nlohmann::json::array();
   long evals = 0;
   double run_seconds = 0.0;
+  std::map<std::string, int> commits;  // the builds that made the runs
   for (const auto& r : runs) {
     evals += r.force_evaluations;
     run_seconds += r.wall_seconds;
+    ++commits[r.commit];
   }
   for (const auto& root : roots)
     if (fs::exists(root / "sweep.json")) sweeps.push_back(read_json_file(root / "sweep.json"));
@@ -65,6 +68,7 @@ int run_aggregate(const AggregateArgs& a) {
                                      {"unfinished_runs", unfinished},
                                      {"force_evaluations", evals},
                                      {"run_wall_seconds_sum", run_seconds},
+                                     {"runs_by_commit", commits},
                                      {"sweeps", sweeps},
                                      {"machine", sweep::machine_description()}};
   write_file_atomically(fs::path(a.out) / "provenance.json", provenance.dump(2) + "\n");

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "loosepack/build_info.hpp"
 #include "loosepack/analysis/contact_statistics.hpp"
 #include "loosepack/analysis/force_distributions.hpp"
 #include "loosepack/analysis/rattlers.hpp"
@@ -128,6 +129,7 @@ nlohmann::json summary_json(const DecompressionConfig& c, const DecompressionRes
       c.mu > 0.0 ? 0.5 * (c.dim + 1) * backbone + (c.dim - 1.0) * m.sliding_contacts / c.dim
                  : static_cast<double>(c.dim * (backbone - 1) + 1);
   return {
+      {"loosepack", {{"version", LOOSEPACK_VERSION}, {"commit", LOOSEPACK_COMMIT}}},
       {"dim", c.dim},
       {"n", c.n},
       {"mu", c.mu},

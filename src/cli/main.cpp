@@ -6,12 +6,13 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "loosepack/build_info.hpp"
 #include "loosepack/core/errors.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"loosepack: jammed packings of soft spheres (3D) and discs (2D)", "loosepack"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "loosepack 0.1.0");
+  app.set_version_flag("--version", "loosepack " LOOSEPACK_VERSION " (" LOOSEPACK_COMMIT ")");
   const std::vector<loosepack::cli::Command> commands{
       loosepack::cli::add_decompress(app),
       loosepack::cli::add_minimise(app),

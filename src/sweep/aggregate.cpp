@@ -91,6 +91,8 @@ RunRecord read_run(const fs::path& folder) {
     r.isostatic = s.contains("rigidity") && s["rigidity"].value("verdict", "") == "isostatic";
     r.force_evaluations = s.value("force_evaluations", 0L);
     r.wall_seconds = s.value("wall_seconds", 0.0);
+    if (s.contains("loosepack") && s["loosepack"].is_object())
+      r.commit = s["loosepack"].value("commit", std::string("unknown"));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(fmt::format("{}: malformed summary: {}", summary_path.string(), e.what()));
   }

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "loosepack/build_info.hpp"
 #include "loosepack/io/shell_quote.hpp"
 
 namespace loosepack::sweep {
@@ -56,7 +57,8 @@ nlohmann::json machine_description() {
   return {{"cpu", cpu},
           {"cores", std::thread::hardware_concurrency()},
           {"memory_gb", fmt::format("{:.1f}", mem_kb / 1048576.0)},
-          {"loosepack", "0.1.0"}};
+          {"loosepack", LOOSEPACK_VERSION},
+          {"commit", LOOSEPACK_COMMIT}};
 }
 
 }  // namespace loosepack::sweep

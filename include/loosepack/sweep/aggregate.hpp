@@ -32,6 +32,7 @@ struct RunRecord {
   bool isostatic = false;  // rigidity verdict of the last jammed state
   long force_evaluations = 0;
   double wall_seconds = 0.0;
+  std::string commit = "unknown";  // of the build that finished the run
   std::vector<TracePoint> trace;
   std::map<std::string, std::vector<Bin>> histograms;  // force_fn, force_ft, zeta
 };
