@@ -14,7 +14,10 @@ check '[ $? -eq 2 ] && grep -q "kt-ratio" "$work/err"' "negative --kt-ratio not 
 run="$work/run"
 "$bin" decompress --dim 2 --n 64 --mu 0.5 --seed 3 --history reset=3 --out "$run" --quiet
 code=$?
-check '[ $code -eq 0 ]' "frictional decompression exited $code"
+# A frictional run ends bracketed (exit 0) or, when the trials below its last jammed state
+# stall, unresolved (exit 1, said in summary.json); either way its outputs are complete.
+check '[ $code -eq 0 ] || { [ $code -eq 1 ] && grep -q "\"ending\": \"unresolved" "$run/summary.json"; }' \
+  "frictional decompression exited $code"
 for f in summary.json trace.csv jammed.json checkpoint.json force_fn.csv force_ft.csv zeta.csv; do
   check '[ -s "$run/$f" ]' "frictional run did not write $f"
 done

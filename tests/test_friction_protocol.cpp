@@ -149,9 +149,9 @@ TEST_CASE("a frictional checkpoint restores the springs bit for bit", "[friction
   CHECK(steps >= 3);
 }
 
-TEST_CASE("a step that did not converge is not retried from the next state",
+TEST_CASE("a step grows at most twofold over the one accepted and a failed one is retried at half",
           "[friction][protocol]") {
-  int checked = 0, unconverged = 0;
+  int after_accepted = 0, after_failed = 0;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     auto config = small_config<2>(1.0, seed);
     // A short stall window makes trials fail far from the collapse too, where the step
@@ -171,22 +171,20 @@ TEST_CASE("a step that did not converge is not retried from the next state",
       trials.emplace_back(start - trial.phi, trial.outcome);
     };
     continue_decompression<2>(config, progress, hooks);
-    unconverged += progress.unconverged_trials;
-    // After a trial of step s that did not converge, the next steps stay below s / 2 until
-    // as many acceptances have doubled the bound back.
-    for (std::size_t k = 0; k < trials.size(); ++k) {
-      if (trials[k].second != TrialOutcome::Unconverged) continue;
-      double bound = 0.5 * trials[k].first;
-      for (std::size_t m = k + 1; m < trials.size() && trials[m].second != TrialOutcome::Unconverged; ++m) {
-        INFO("seed " << seed << " trial " << m);
-        CHECK(trials[m].first <= bound * (1.0 + 1e-9));
-        ++checked;
-        if (trials[m].second == TrialOutcome::Accepted) bound *= 2.0;
+    for (std::size_t m = 1; m < trials.size(); ++m) {
+      INFO("seed " << seed << " trial " << m);
+      const auto [previous, outcome] = trials[m - 1];
+      if (outcome == TrialOutcome::Accepted) {
+        CHECK(trials[m].first <= 2.0 * previous * (1.0 + 1e-9));
+        ++after_accepted;
+      } else {
+        CHECK(trials[m].first == Approx(0.5 * previous).epsilon(1e-9));
+        ++after_failed;
       }
     }
   }
-  CHECK(unconverged > 0);
-  CHECK(checked > 0);
+  CHECK(after_failed > 0);
+  CHECK(after_accepted > 0);
 }
 
 }  // namespace loosepack

@@ -99,7 +99,6 @@ nlohmann::json checkpoint_json(const DecompressionConfig& config, const Decompre
            {{"trace", progress.trace},
             {"step_size", progress.step_size},
             {"step_ceiling", progress.step_ceiling},
-            {"retry_ceiling", progress.retry_ceiling},
             {"phi_unjammed", progress.phi_unjammed},
             {"trials", progress.trials},
             {"unjammed_trials", progress.unjammed_trials},
@@ -145,9 +144,7 @@ DecompressionProgress<D> progress_from_checkpoint(const nlohmann::json& checkpoi
     progress.step_size = number("step_size", 0.0);
     require(progress.step_size > 0.0, source, "progress.step_size is 0, expected a step > 0");
     progress.step_ceiling = number("step_ceiling", 0.0);
-    // Both absent from older checkpoints.
-    if (p.contains("phi_unjammed")) progress.phi_unjammed = number("phi_unjammed", 0.0);
-    if (p.contains("retry_ceiling")) progress.retry_ceiling = number("retry_ceiling", 0.0);
+    if (p.contains("phi_unjammed")) progress.phi_unjammed = number("phi_unjammed", 0.0);  // absent from older checkpoints
     progress.trials = count("trials", LONG_MAX);
     progress.unjammed_trials = static_cast<int>(count("unjammed_trials", INT_MAX));
     progress.unconverged_trials = static_cast<int>(count("unconverged_trials", INT_MAX));

@@ -224,13 +224,11 @@ void continue_decompression(const DecompressionConfig& config, DecompressionProg
     progress.force_evals += r.summary.force_evals;
     progress.wall_seconds += r.seconds;
     if (r.unjammed || !r.summary.converged()) {
-      // Keep the last jammed state; try half the step from there. An unjamming caps every
-      // later step (the distance to phi_c is known to be smaller); a relaxation that stalled
-      // caps only the next ones (frictional ones stall at any pressure, so it says nothing
-      // about the distance to phi_c).
+      // Keep the last jammed state; try half the step from there. Only an unjamming caps
+      // later steps: a relaxation that stalled says nothing about the distance to phi_c
+      // (frictional ones stall at any pressure).
       (r.unjammed ? progress.unjammed_trials : progress.unconverged_trials) += 1;
       progress.step_size *= 0.5;
-      if (!r.unjammed) progress.retry_ceiling = progress.step_size;
       if (r.unjammed) {
         progress.step_ceiling = progress.step_size;
         progress.phi_unjammed = phi_trial;
@@ -243,15 +241,14 @@ void continue_decompression(const DecompressionConfig& config, DecompressionProg
     progress.jammed = std::move(r.packing);
     // (Checkpoints of earlier versions lowered the ceiling on stalls too.)
     if (progress.unjammed_trials == 0) progress.step_ceiling = config.max_step;
-    // Near a frictional collapse the steps that stalled from one state stall from the next as
-    // well; retrying them at once cost most of a run's evaluations (four failed trials per
-    // accepted step in 2D N = 256 at mu = 1).
-    double ceiling = progress.step_ceiling;
-    if (progress.retry_ceiling > 0.0) {
-      ceiling = std::min(ceiling, progress.retry_ceiling);
-      progress.retry_ceiling *= 2.0;
-      if (progress.retry_ceiling >= config.max_step) progress.retry_ceiling = 0.0;
-    }
+    // A step grows at most twofold over the one just accepted. Near a frictional collapse
+    // the step that stalled from one state stalls from the next as well, and jumping back
+    // to the step proposed from the pressure cost four failed trials per accepted step (2D
+    // N = 256, mu = 1); a bound on the halved step itself instead would let trials that
+    // fail at random (frictional ones, at any pressure) walk the step down to the resolution.
+    const auto& trace = progress.trace;
+    const double accepted = trace[trace.size() - 2].measures.phi - trace.back().measures.phi;
+    const double ceiling = std::min(progress.step_ceiling, 2.0 * accepted);
     progress.step_size = next_step(config, progress.trace, progress.step_size, ceiling);
     report(TrialOutcome::Accepted, phi_trial, r.summary);
   }

@@ -77,9 +77,6 @@ struct DecompressionProgress {
   std::vector<TraceRow> trace;
   double step_size = 0.0;     // next decompression step to try
   double step_ceiling = 0.0;  // steps stay below half of the last one that unjammed
-  // Steps stay at or below half of the last one that did not converge, a bound that doubles
-  // with each accepted step: a step that failed is not retried from the next state at once.
-  double retry_ceiling = 0.0;  // 0: none yet
   double phi_unjammed = 0.0;  // phi of the last trial that unjammed (0 before any)
   long trials = 0;            // minimisations after the preparation
   int unjammed_trials = 0;
