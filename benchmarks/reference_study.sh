@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The reference study (README, "Reference results"), resumable: rerun it after a kill and
+# finished runs are skipped, the others resumed from their checkpoints.
+#  1. the default sweep: mu in {0, 0.001, 0.01, 0.1, 0.2, 0.5, 1, 10} x seeds 1-5 x
+#     {3D monodisperse, 2D bidisperse 1:1.4} N = 1024, friction on during the compression,
+#     history kept;
+#  2. the same with the frictionless preparation, seeds 1..SEEDS_EXTRA (n_s against mu for
+#     both preparations);
+#  3. mu = 1 with the history reset every 2 and every 8 steps and with none, seeds
+#     1..SEEDS_EXTRA (z against phi per history);
+# then `loosepack aggregate` of all three into DEST, with provenance.json (commands, sessions,
+# machine, commits) and the figures.
+# Usage: benchmarks/reference_study.sh
+#   LOOSEPACK=binary (default build/loosepack), JOBS=k (default: all cores),
+#   SEEDS_EXTRA=k (default 2), OUT=folder of the runs (default runs/reference),
+#   DEST=aggregate folder (default data/reference).
+set -uo pipefail
+cd "$(dirname "$0")/.."
+bin=${LOOSEPACK:-build/loosepack}
+jobs=${JOBS:-$(nproc)}
+seeds_extra=${SEEDS_EXTRA:-2}
+out=${OUT:-runs/reference}
+dest=${DEST:-data/reference}
+export OPENBLAS_NUM_THREADS=1  # the rigidity analysis of each run: one core per run
+
+sweep() {  # sweep FOLDER ARGS...: exit 1 (runs that ended unresolved) is a result, not an error
+  local folder=$1
+  shift
+  "$bin" sweep --out "$out/$folder" --jobs "$jobs" "$@"
+  local rc=$?
+  if [ "$rc" -gt 1 ]; then
+    echo "reference_study: sweep $folder failed (exit $rc)" >&2
+    exit "$rc"
+  fi
+}
+
+sweep default
+sweep frictionless-prep --prep frictionless --seeds "$seeds_extra"
+sweep histories --mu 1 --history reset=2,reset=8,none --seeds "$seeds_extra"
+"$bin" aggregate "$out/default" "$out/frictionless-prep" "$out/histories" --out "$dest"
