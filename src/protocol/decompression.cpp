@@ -121,7 +121,9 @@ double next_step(const DecompressionConfig& config, const std::vector<TraceRow>&
     const double slope = (a.pressure - b.pressure) / (a.phi - b.phi);
     if (slope > 0.0) proposal = config.step_fraction * b.pressure / slope;
   }
-  return std::clamp(proposal, config.resolution, std::min(config.max_step, ceiling));
+  // (std::clamp needs lo <= hi.)
+  const double highest = std::max(config.resolution, std::min(config.max_step, ceiling));
+  return std::clamp(proposal, config.resolution, highest);
 }
 
 }  // namespace
