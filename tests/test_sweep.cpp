@@ -45,6 +45,36 @@ TEST_CASE("mean and standard error over seeds", "[sweep]") {
   CHECK(mean_sem({7.0}).sem == 0.0);
 }
 
+TEST_CASE("runs are grouped by setting over seeds, with the last jammed state beside phi_c", "[sweep]") {
+  std::vector<RunRecord> runs;
+  for (std::uint64_t seed : {1, 2, 3}) {
+    RunRecord r;
+    r.dim = 3;
+    r.n = 1024;
+    r.mu = 1.0;
+    r.seed = seed;
+    r.prep = "frictional";
+    r.history = "static";
+    r.phi_c = 0.560 + 0.001 * seed;
+    r.phi_last = 0.570 + 0.002 * seed;
+    r.pressure_last = 1e-3 * seed;
+    r.isostatic = seed == 2;
+    runs.push_back(r);
+  }
+  runs.push_back(runs.front());
+  runs.back().mu = 0.0;
+  const auto groups = group_stats(runs);
+  REQUIRE(groups.size() == 2);
+  const GroupStats& g = groups[1];  // mu = 1 sorts after mu = 0
+  CHECK(g.key.mu == 1.0);
+  CHECK(g.runs == 3);
+  CHECK(g.isostatic == 1);
+  CHECK(g.phi_c.mean == Approx(0.562));
+  CHECK(g.phi_last.mean == Approx(0.574));
+  CHECK(g.phi_last.sem == Approx(0.002 / std::sqrt(3.0)));
+  CHECK(g.pressure_last.mean == Approx(2e-3));
+}
+
 namespace {
 
 // phi_c(mu) = 0.64 - 0.02 mu^0.6 and z_c(mu) = 6 - 0.5 mu^0.35 for mu <= 0.1, then values
