@@ -34,18 +34,15 @@ void say(const SuiteConfig& c, const RunResult& r, const char* note) {
 
 // Every record in dir by file name. A record that does not parse, or whose file name is not
 // that of the run it holds, is refused: it is never run again nor used unnoticed.
-// Temporaries of killed sessions (write_file_atomically's .NAME.tmp-PID-K) are removed.
+// Temporaries of killed sessions are removed first.
 std::map<std::string, RunRecord> read_records(const fs::path& dir) {
   std::map<std::string, RunRecord> records;
   if (!fs::exists(dir)) return records;
   if (!fs::is_directory(dir)) throw InputError(fmt::format("--resume: '{}' is not a folder", dir.string()));
+  remove_stale_temporaries(dir);
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
-    if (name.starts_with('.') && name.find(".tmp-") != std::string::npos) {
-      fs::remove(entry.path());
-      continue;
-    }
-    if (!entry.is_regular_file() || !name.ends_with(".json")) continue;
+    if (name.starts_with('.') || !entry.is_regular_file() || !name.ends_with(".json")) continue;
     const std::string source = entry.path().string();
     try {
       RunRecord r = record_from_json(read_json_file(entry.path()), source);

@@ -7,10 +7,6 @@
 #include <filesystem>
 #include <new>
 #include <string>
-#include <csignal>
-#include <cerrno>
-#include <cstdlib>
-#include <unistd.h>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -74,21 +70,6 @@ CLI::Validator seed_value() {
         return {};
       },
       "SEED");
-}
-
-// A SIGKILL during write_file_atomically leaves its temporary file (.NAME.tmp-PID-K) behind;
-// those of processes that are gone are removed when the run resumes.
-void remove_stale_temporaries(const fs::path& dir) {
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    const std::string name = entry.path().filename().string();
-    const auto at = name.rfind(".tmp-");
-    if (name.empty() || name[0] != '.' || at == std::string::npos) continue;
-    const long pid = std::atol(name.c_str() + at + 5);
-    if (pid > 0 && pid != static_cast<long>(::getpid()) && ::kill(static_cast<pid_t>(pid), 0) != 0 &&
-        errno == ESRCH)
-      fs::remove(entry.path(), ec);
-  }
 }
 
 // The rigidity report of the last state for summary.json, skipped with a note when its

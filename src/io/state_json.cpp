@@ -7,6 +7,8 @@
 #include <atomic>
 #include <cerrno>
 #include <climits>
+#include <csignal>
+#include <cstdlib>
 #include <cstdint>
 #include <cmath>
 #include <cstring>
@@ -64,6 +66,19 @@ std::string folder_problem(int e, const fs::path& folder) {
 }
 
 }  // namespace
+
+void remove_stale_temporaries(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const auto at = name.rfind(".tmp-");
+    if (name.empty() || name[0] != '.' || at == std::string::npos) continue;
+    const long pid = std::atol(name.c_str() + at + 5);
+    if (pid > 0 && pid != static_cast<long>(::getpid()) && ::kill(static_cast<pid_t>(pid), 0) != 0 &&
+        errno == ESRCH)
+      fs::remove(entry.path(), ec);
+  }
+}
 
 void write_file_atomically(const fs::path& target, std::string_view content) {
   const fs::path name = target.filename();

@@ -12,4 +12,8 @@ namespace loosepack {
 // itself fails (disk full, I/O error). The temporary file is removed on failure.
 void write_file_atomically(const std::filesystem::path& target, std::string_view content);
 
+// A SIGKILL during write_file_atomically leaves its temporary file (.NAME.tmp-PID-K) behind;
+// removes those in dir whose process is gone (a live writer's are left alone).
+void remove_stale_temporaries(const std::filesystem::path& dir);
+
 }  // namespace loosepack
