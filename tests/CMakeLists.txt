@@ -15,6 +15,7 @@ add_executable(loosepack_tests
   test_rigidity_structures.cpp
   test_rigidity_jammed.cpp
   test_rigidity_frictional.cpp
+  test_rigidity_spectrum.cpp
   test_friction.cpp
   test_friction_protocol.cpp
   test_bench_newton.cpp

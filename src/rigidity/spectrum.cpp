@@ -13,15 +13,22 @@ namespace loosepack::rigidity {
 
 namespace {
 
-// x -> P (A - sigma I)^-1 P x, through a factor made at sigma, in the form Spectra calls.
+// Thrown out of Spectra when the solves run out.
+struct SolvesExhausted {};
+
+// x -> P (A - sigma I)^-1 P x, through a factor made at sigma, in the form Spectra calls;
+// at most max_solves of them.
 class ProjectedInverse {
  public:
   using Scalar = double;
-  ProjectedInverse(const Factor& f, const Eigen::MatrixXd& kernel)
-      : factor_(f), kernel_(kernel), work_(f.size()) {}
+  ProjectedInverse(const Factor& f, const Eigen::MatrixXd& kernel, int max_solves)
+      : factor_(f), kernel_(kernel), work_(f.size()), max_solves_(max_solves) {}
   Eigen::Index rows() const { return factor_.size(); }
   Eigen::Index cols() const { return factor_.size(); }
+  int solves() const { return solves_; }
   void perform_op(const double* x, double* y) const {
+    if (solves_ == max_solves_) throw SolvesExhausted{};
+    ++solves_;
     Eigen::Map<const Eigen::VectorXd> in(x, rows());
     Eigen::Map<Eigen::VectorXd> out(y, rows());
     work_ = in - kernel_ * (kernel_.transpose() * in);
@@ -33,6 +40,8 @@ class ProjectedInverse {
   const Factor& factor_;
   const Eigen::MatrixXd& kernel_;
   mutable Eigen::VectorXd work_;
+  int max_solves_;
+  mutable int solves_ = 0;
 };
 
 // Eigenvalues below sigma of h y = lambda (I - u u^T) y: the inertia of
@@ -45,6 +54,7 @@ std::int64_t below(SuiteSparse& ss, const SparseMatrix& h, const Eigen::MatrixXd
   if (!f.ok())
     throw RunError(fmt::format("rigidity: LDL^T of H - {:.3g} I hit a zero pivot", sigma));
   const Eigen::Index d = u.cols();
+  if (d == 0) return f.negative_pivots();
   Eigen::MatrixXd ainv_u(u.rows(), d);
   for (Eigen::Index k = 0; k < d; ++k) f.solve(u.col(k).data(), ainv_u.col(k).data());
   const double sign = sigma > 0.0 ? -1.0 : 1.0;
@@ -73,7 +83,7 @@ ModeCount count_modes(SuiteSparse& ss, const SparseMatrix& h, const Eigen::Matri
 
 LowestEigenvalue lowest_eigenvalue(SuiteSparse& ss, const SparseMatrix& h,
                                    const Eigen::MatrixXd& kernel, const ModeCount& modes,
-                                   int max_skipped) {
+                                   int max_skipped, int max_solves) {
   LowestEigenvalue out;
   const Eigen::Index n = h.rows() - kernel.cols();
   if (modes.negative + modes.zero >= n) {
@@ -106,11 +116,22 @@ LowestEigenvalue lowest_eigenvalue(SuiteSparse& ss, const SparseMatrix& h,
     out.note = "not computed: the factorisation of H + tol I failed";
     return out;
   }
-  ProjectedInverse op(f, kernel);
+  // Negative modes just below -tol map to large negative 1 / (lambda + tol), next to which
+  // the wanted end of the spectrum converges slowly (minutes at N = 1024): hence the budget.
+  ProjectedInverse op(f, kernel, max_solves);
   Spectra::SymEigsSolver<ProjectedInverse> eigs(op, nev, ncv);
-  eigs.init();
-  eigs.compute(Spectra::SortRule::LargestAlge, 1000, 1e-10);
-  out.operations = static_cast<int>(eigs.num_operations());
+  bool exhausted = false;
+  try {
+    eigs.init();
+    eigs.compute(Spectra::SortRule::LargestAlge, 1000, 1e-10);
+  } catch (const SolvesExhausted&) {
+    exhausted = true;
+  }
+  out.operations = op.solves();
+  if (exhausted) {
+    out.note = fmt::format("not computed: Lanczos did not converge within {} solves", max_solves);
+    return out;
+  }
   if (eigs.info() != Spectra::CompInfo::Successful) {
     out.note = "not computed: Lanczos did not converge";
     return out;

@@ -39,10 +39,11 @@ struct LowestEigenvalue {
 // h with them removed. Pinning cannot serve here: a principal submatrix keeps the inertia
 // but not the eigenvalues. Lanczos runs on P (h + tol I)^-1 P, P the projector away from
 // the kernel, whose largest eigenvalues are 1 / (lambda + tol). Skipped (with a note) when
-// more than max_skipped zero modes would have to be resolved first. Next to zero modes
-// (which map to 1 / tol) the value is good to about eps lambda / tol, relative.
+// more than max_skipped zero modes would have to be resolved first, and given up (with a
+// note) after max_solves solves with the factor. Next to zero modes (which map to
+// 1 / tol) the value is good to about eps lambda / tol, relative.
 LowestEigenvalue lowest_eigenvalue(SuiteSparse& ss, const SparseMatrix& h,
                                    const Eigen::MatrixXd& kernel, const ModeCount& modes,
-                                   int max_skipped = 64);
+                                   int max_skipped = 64, int max_solves = 5000);
 
 }  // namespace loosepack::rigidity
