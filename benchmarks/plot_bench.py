@@ -99,7 +99,7 @@ def scaling(out):
     with open(os.path.join(out, "scaling_slopes.csv"), "w") as f:
         f.write("method,points,n_min,n_max,slope_time,slope_time_per_eval\n")
         for m, k, a, b, s, pe in slopes:
-            f.write(f"{m},{k},{a},{b},{s:.3f},{1 + pe:.3f}\n")
+            f.write(f"{m},{k},{a},{b},{s:.3f},{pe:.3f}\n")
 
 
 def failure_map(out):
