@@ -58,6 +58,7 @@ TEST_CASE("runs are grouped by setting over seeds, with the last jammed state be
     r.phi_c = 0.560 + 0.001 * seed;
     r.phi_last = 0.570 + 0.002 * seed;
     r.pressure_last = 1e-3 * seed;
+    r.z_last = 4.0 + 0.1 * seed;
     r.isostatic = seed == 2;
     runs.push_back(r);
   }
@@ -73,6 +74,8 @@ TEST_CASE("runs are grouped by setting over seeds, with the last jammed state be
   CHECK(g.phi_last.mean == Approx(0.574));
   CHECK(g.phi_last.sem == Approx(0.002 / std::sqrt(3.0)));
   CHECK(g.pressure_last.mean == Approx(2e-3));
+  CHECK(g.z_last.mean == Approx(4.2));
+  CHECK(g.z_last.sem == Approx(0.1 / std::sqrt(3.0)));
 }
 
 namespace {

@@ -89,6 +89,7 @@ RunRecord read_run(const fs::path& folder) {
     s.at("last_jammed").at("sliding_fraction").get_to(r.sliding_fraction);
     s.at("last_jammed").at("phi").get_to(r.phi_last);
     s.at("last_jammed").at("pressure").get_to(r.pressure_last);
+    s.at("last_jammed").at("z").get_to(r.z_last);
     r.mean_zeta = s.at("last_jammed").value("mean_zeta", 0.0);
     r.isostatic = s.contains("rigidity") && s["rigidity"].value("verdict", "") == "isostatic";
     r.force_evaluations = s.value("force_evaluations", 0L);
@@ -159,7 +160,7 @@ std::vector<GroupStats> group_stats(const std::vector<RunRecord>& runs) {
   for (const auto& [key, members] : groups) {
     GroupStats g;
     g.key = key;
-    std::vector<double> phi, z, ns, zeta, phi_last, pressure_last;
+    std::vector<double> phi, z, ns, zeta, phi_last, pressure_last, z_last;
     for (const auto* r : members) {
       ++g.runs;
       g.converged += r->converged ? 1 : 0;
@@ -170,6 +171,7 @@ std::vector<GroupStats> group_stats(const std::vector<RunRecord>& runs) {
       zeta.push_back(r->mean_zeta);
       phi_last.push_back(r->phi_last);
       pressure_last.push_back(r->pressure_last);
+      z_last.push_back(r->z_last);
     }
     g.phi_c = mean_sem(phi);
     g.z_c = mean_sem(z);
@@ -177,6 +179,7 @@ std::vector<GroupStats> group_stats(const std::vector<RunRecord>& runs) {
     g.mean_zeta = mean_sem(zeta);
     g.phi_last = mean_sem(phi_last);
     g.pressure_last = mean_sem(pressure_last);
+    g.z_last = mean_sem(z_last);
     stats.push_back(g);
   }
   return stats;
@@ -293,23 +296,25 @@ std::string write_aggregate(const std::vector<RunRecord>& runs, const PowerLawRa
   std::string csv =
       "dim,n,prep,history,mu,runs,converged,isostatic_share,phi_c,phi_c_sem,z_c,z_c_sem,"
       "sliding_fraction,sliding_fraction_sem,mean_zeta,mean_zeta_sem,phi_last,phi_last_sem,"
-      "pressure_last,pressure_last_sem\n";
+      "pressure_last,pressure_last_sem,z_last,z_last_sem\n";
   std::string md =
       "| dim | N | prep | history | mu | runs | converged | isostatic | phi_c | z_c | n_s | "
-      "last jammed phi | its p |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "last jammed phi | its p | its z |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& g : groups) {
     const auto& k = g.key;
-    csv += fmt::format("{},{},{},{},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", k.dim, k.n, k.prep,
+    csv += fmt::format("{},{},{},{},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", k.dim, k.n, k.prep,
                        k.history, k.mu, g.runs, g.converged, static_cast<double>(g.isostatic) / g.runs,
                        g.phi_c.mean, g.phi_c.sem, g.z_c.mean, g.z_c.sem, g.sliding_fraction.mean,
                        g.sliding_fraction.sem, g.mean_zeta.mean, g.mean_zeta.sem, g.phi_last.mean,
-                       g.phi_last.sem, g.pressure_last.mean, g.pressure_last.sem);
-    md += fmt::format("| {} | {} | {} | {} | {:g} | {} | {} | {}/{} | {} ± {} | {} ± {} | {} ± {} | {} ± {} | {:.1e} |\n",
+                       g.phi_last.sem, g.pressure_last.mean, g.pressure_last.sem, g.z_last.mean,
+                       g.z_last.sem);
+    md += fmt::format("| {} | {} | {} | {} | {:g} | {} | {} | {}/{} | {} ± {} | {} ± {} | {} ± {} | {} ± {} | {:.1e} | {} ± {} |\n",
                       k.dim, k.n, k.prep, k.history, k.mu, g.runs, g.converged, g.isostatic, g.runs,
                       fixed(g.phi_c.mean, 4), fixed(g.phi_c.sem, 4), fixed(g.z_c.mean, 3), fixed(g.z_c.sem, 3),
                       fixed(g.sliding_fraction.mean, 3), fixed(g.sliding_fraction.sem, 3),
-                      fixed(g.phi_last.mean, 4), fixed(g.phi_last.sem, 4), g.pressure_last.mean);
+                      fixed(g.phi_last.mean, 4), fixed(g.phi_last.sem, 4), g.pressure_last.mean,
+                      fixed(g.z_last.mean, 3), fixed(g.z_last.sem, 3));
   }
   write_file_atomically(out / "jamming_points.csv", csv);
   write_file_atomically(out / "jamming_points.md", md);

@@ -28,8 +28,8 @@ struct RunRecord {
   std::string prep, history;
   double phi_c = 0.0, z_c = 0.0;
   // The last jammed state: where a frictional packing collapses at finite pressure, phi_c
-  // is an extrapolation below it.
-  double phi_last = 0.0, pressure_last = 0.0;
+  // and z_c are extrapolations from it.
+  double phi_last = 0.0, pressure_last = 0.0, z_last = 0.0;
   bool converged = false;
   double sliding_fraction = 0.0, mean_zeta = 0.0;
   bool isostatic = false;  // rigidity verdict of the last jammed state
@@ -61,7 +61,7 @@ MeanSem mean_sem(const std::vector<double>& values);
 struct GroupStats {
   GroupKey key;
   int runs = 0, converged = 0, isostatic = 0;
-  MeanSem phi_c, z_c, sliding_fraction, mean_zeta, phi_last, pressure_last;
+  MeanSem phi_c, z_c, sliding_fraction, mean_zeta, phi_last, pressure_last, z_last;
 };
 std::vector<GroupStats> group_stats(const std::vector<RunRecord>& runs);
 
