@@ -61,6 +61,9 @@ for f in jamming_points.csv jamming_points.md power_laws.csv collapse.csv states
 done
 grep -q "| 2 | 32 | frictional | static | 0.5 | 3 |" "$work/agg.md" && pass || fail "no mu = 0.5 row with 3 runs: $(cat "$work/agg.md")"
 grep -q "| 2 | 32 | frictional | static | 0 | 3 |" "$work/agg.md" && pass || fail "no mu = 0 row with 3 runs"
+# Every run reports its single-particle floppy modes, so every row counts all its runs.
+python3 -c "import csv,sys; r=list(csv.DictReader(open('$work/agg/jamming_points.csv'))); sys.exit(not r or any(x['local_floppy_known'] != x['runs'] for x in r))" \
+  && pass || fail "jamming_points.csv: local_floppy_known is not the run count: $(cat "$work/agg/jamming_points.csv")"
 grep -q '"sweeps"' "$work/agg/provenance.json" && grep -q "sweep --mu 0,0.5" "$work/agg/provenance.json" \
   && pass || fail "provenance does not name the sweep command"
 # Every run and the aggregate name the build: version and git commit.

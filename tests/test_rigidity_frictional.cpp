@@ -138,6 +138,7 @@ TEST_CASE("a frictional triangle: six constraints on seven coordinates", "[rigid
   CHECK(rep.constraints == 6);
   CHECK(rep.rank == 6);
   CHECK(rep.floppy_modes == 1);
+  CHECK(rep.local_floppy_modes == 0);  // a disc with two sticking contacts: 4 constraints on 3
   CHECK(rep.self_stresses == 0);
   CHECK(rep.excess_constraints == 6 - 8);
   CHECK(rep.verdict == Verdict::Hypostatic);
@@ -201,4 +202,52 @@ TEMPLATE_TEST_CASE_SIG("a frictional jammed packing: constraints, rank and zero 
   CHECK(test::count_below(spectrum, -tol) == rep.hessian_negative_modes);
   CHECK(test::count_below(spectrum, tol) - test::count_below(spectrum, -tol) == rep.hessian_zero_modes);
   CHECK(rep.hessian_zero_modes + rep.hessian_negative_modes <= rep.floppy_modes);
+}
+
+namespace {
+
+// Three spheres of diameter 1 at mutual distance 0.9 in a plane: every sphere touches the
+// other two. `sliding_pair`: the contact (0, 1) slides (its spring four times the cone).
+Packing<3> frictional_triangle(bool sliding_pair) {
+  Packing<3> p;
+  p.box.side = 10.0;
+  p.diameters = {1.0, 1.0, 1.0};
+  p.mu = 0.5;
+  const double pi = std::acos(-1.0);
+  for (int k = 0; k < 3; ++k)
+    p.positions.push_back(Vec<3>(5.0, 5.0, 5.0) +
+                          0.9 / std::sqrt(3.0) * Vec<3>(std::cos(2 * pi * k / 3), std::sin(2 * pi * k / 3), 0.0));
+  // f_n = k_n 0.1; the cone's spring length mu f_n / k_t = 0.05, along z (tangential).
+  if (sliding_pair) p.springs.push_back({0, 1, Vec<3>(0.0, 0.0, 0.2)});
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("a sphere with two sticking contacts rolls along the groove between them", "[rigidity]") {
+  // Each sphere: 6 coordinates against 2 x 3 constraints, but rolling along n1 x n2 (out of
+  // the plane) with the spin that keeps both contact points still costs nothing.
+  const RigidityReport sticking = analyse_rigidity(frictional_triangle(false));
+  CHECK(sticking.rattlers == 0);
+  CHECK(sticking.sliding_contacts == 0);
+  CHECK(sticking.local_floppy_modes == 3);
+  // 18 - 3 coordinates, 9 independent constraints.
+  CHECK(sticking.rank == 9);
+  CHECK(sticking.floppy_modes == 6);
+
+  // A sliding contact resists only its normal: spheres 0 and 1 then have 3 + 1 constraints
+  // on their 6 coordinates each (2 local modes), sphere 2 still rolls (1).
+  const RigidityReport sliding = analyse_rigidity(frictional_triangle(true));
+  CHECK(sliding.sliding_contacts == 1);
+  CHECK(sliding.local_floppy_modes == 5);
+  CHECK(sliding.floppy_modes == 15 - 7);
+}
+
+TEMPLATE_TEST_CASE_SIG("local floppy modes are among the floppy modes", "[rigidity]", ((int D), D), 2, 3) {
+  for (std::uint64_t seed : {3, 9}) {
+    const RigidityReport frictional = analyse_network(frictional_network(frictional_scene<D>(seed)));
+    CHECK(frictional.local_floppy_modes <= frictional.floppy_modes);
+    const RigidityReport frictionless = analyse_network(frictionless_network(frictional_scene<D>(seed)));
+    CHECK(frictionless.local_floppy_modes <= frictionless.floppy_modes);
+  }
 }

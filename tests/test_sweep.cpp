@@ -60,6 +60,7 @@ TEST_CASE("runs are grouped by setting over seeds, with the last jammed state be
     r.pressure_last = 1e-3 * seed;
     r.z_last = 4.0 + 0.1 * seed;
     r.isostatic = seed == 2;
+    if (seed != 3) r.only_local_floppy = seed == 1;  // seed 3: a summary without the count
     runs.push_back(r);
   }
   runs.push_back(runs.front());
@@ -70,6 +71,8 @@ TEST_CASE("runs are grouped by setting over seeds, with the last jammed state be
   CHECK(g.key.mu == 1.0);
   CHECK(g.runs == 3);
   CHECK(g.isostatic == 1);
+  CHECK(g.local_floppy_known == 2);
+  CHECK(g.only_local_floppy == 1);
   CHECK(g.phi_c.mean == Approx(0.562));
   CHECK(g.phi_last.mean == Approx(0.574));
   CHECK(g.phi_last.sem == Approx(0.002 / std::sqrt(3.0)));

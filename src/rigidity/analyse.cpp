@@ -127,6 +127,8 @@ RigidityReport analyse_network(const ContactNetwork<D>& net, const RigidityOptio
   t = Clock::now();
   // The eigenvalues need the translations projected out rather than a particle pinned.
   const DofMap<D> free_dofs = DofMap<D>::reduced(coordination.rattler, net.frictional, false);
+  r.local_floppy_modes =
+      local_floppy_modes(compatibility_matrix(net, free_dofs), free_dofs, net.particles);
   SparseMatrix h_free = stiffness_matrix(net, free_dofs);
   if (net.frictional) h_free = symmetric_part(h_free);
   const LowestEigenvalue lowest = lowest_eigenvalue(ss, h_free, free_dofs.translations(), modes,
@@ -175,6 +177,7 @@ nlohmann::json to_json(const RigidityReport& r) {
       {"rank_tolerance", r.rank_tolerance},
       {"rank_dropped_norm", r.rank_dropped_norm},
       {"floppy_modes", r.floppy_modes},
+      {"local_floppy_modes", r.local_floppy_modes},
       {"self_stresses", r.self_stresses},
       {"hessian_zero_modes", r.hessian_zero_modes},
       {"hessian_negative_modes", r.hessian_negative_modes},
@@ -215,7 +218,8 @@ std::string format_report(const RigidityReport& r) {
   line("degrees of freedom", fmt::format("{} (translations removed)", r.dofs));
   line("constraints", fmt::format("{}", r.constraints));
   line("rank (SPQR)", fmt::format("{} (tolerance {:.3g})", r.rank, r.rank_tolerance));
-  line("floppy modes", fmt::format("{}", r.floppy_modes));
+  line("floppy modes", fmt::format("{} ({} of single particles, the others held fixed)",
+                                    r.floppy_modes, r.local_floppy_modes));
   line("self-stresses", fmt::format("{}", r.self_stresses));
   line("Hessian zero / negative", fmt::format("{} / {} (|lambda| < {:.3g})", r.hessian_zero_modes,
                                               r.hessian_negative_modes, r.zero_eigenvalue_tolerance));

@@ -1,5 +1,10 @@
 #include "loosepack/rigidity/compatibility.hpp"
 
+#include <algorithm>
+#include <vector>
+
+#include <Eigen/QR>
+
 #include "loosepack/rigidity/contact_kinematics.hpp"
 
 namespace loosepack::rigidity {
@@ -46,5 +51,38 @@ SparseMatrix compatibility_matrix(const ContactNetwork<D>& network, const DofMap
 
 template SparseMatrix compatibility_matrix<2>(const ContactNetwork<2>&, const DofMap<2>&);
 template SparseMatrix compatibility_matrix<3>(const ContactNetwork<3>&, const DofMap<3>&);
+
+template <int D>
+std::int64_t local_floppy_modes(const SparseMatrix& c, const DofMap<D>& dofs, int particles) {
+  constexpr int R = rotation_dofs<D>;
+  std::int64_t modes = 0;
+  std::vector<std::int64_t> columns, rows;
+  for (int i = 0; i < particles; ++i) {
+    if (!dofs.includes(i)) continue;
+    columns.clear();
+    for (int k = 0; k < D && dofs.position(i) >= 0; ++k) columns.push_back(dofs.position(i) + k);
+    for (int k = 0; k < R && dofs.has_rotations(); ++k) columns.push_back(dofs.rotation(i) + k);
+    rows.clear();
+    for (const std::int64_t col : columns)
+      for (SparseMatrix::InnerIterator it(c, col); it; ++it) rows.push_back(it.row());
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+    Eigen::MatrixXd block = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows.size()),
+                                                  static_cast<Eigen::Index>(columns.size()));
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      for (SparseMatrix::InnerIterator it(c, columns[k]); it; ++it) {
+        const auto r = std::lower_bound(rows.begin(), rows.end(), it.row()) - rows.begin();
+        block(r, static_cast<Eigen::Index>(k)) = it.value();
+      }
+    // The entries are components of unit vectors: a relative threshold separates the rank.
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(block);
+    qr.setThreshold(1e-10);
+    modes += static_cast<std::int64_t>(columns.size()) - (rows.empty() ? 0 : qr.rank());
+  }
+  return modes;
+}
+
+template std::int64_t local_floppy_modes<2>(const SparseMatrix&, const DofMap<2>&, int);
+template std::int64_t local_floppy_modes<3>(const SparseMatrix&, const DofMap<3>&, int);
 
 }  // namespace loosepack::rigidity

@@ -92,6 +92,9 @@ RunRecord read_run(const fs::path& folder) {
     s.at("last_jammed").at("z").get_to(r.z_last);
     r.mean_zeta = s.at("last_jammed").value("mean_zeta", 0.0);
     r.isostatic = s.contains("rigidity") && s["rigidity"].value("verdict", "") == "isostatic";
+    if (s.contains("rigidity") && s["rigidity"].contains("local_floppy_modes"))
+      r.only_local_floppy = s["rigidity"].at("floppy_modes").get<long>() ==
+                            s["rigidity"].at("local_floppy_modes").get<long>();
     r.force_evaluations = s.value("force_evaluations", 0L);
     r.wall_seconds = s.value("wall_seconds", 0.0);
     if (s.contains("loosepack") && s["loosepack"].is_object())
@@ -165,6 +168,10 @@ std::vector<GroupStats> group_stats(const std::vector<RunRecord>& runs) {
       ++g.runs;
       g.converged += r->converged ? 1 : 0;
       g.isostatic += r->isostatic ? 1 : 0;
+      if (r->only_local_floppy) {
+        ++g.local_floppy_known;
+        g.only_local_floppy += *r->only_local_floppy ? 1 : 0;
+      }
       phi.push_back(r->phi_c);
       z.push_back(r->z_c);
       ns.push_back(r->sliding_fraction);
@@ -294,23 +301,26 @@ std::string write_aggregate(const std::vector<RunRecord>& runs, const PowerLawRa
   const auto collapses = collapse(runs);
 
   std::string csv =
-      "dim,n,prep,history,mu,runs,converged,isostatic_share,phi_c,phi_c_sem,z_c,z_c_sem,"
+      "dim,n,prep,history,mu,runs,converged,isostatic_share,only_local_floppy,local_floppy_known,"
+      "phi_c,phi_c_sem,z_c,z_c_sem,"
       "sliding_fraction,sliding_fraction_sem,mean_zeta,mean_zeta_sem,phi_last,phi_last_sem,"
       "pressure_last,pressure_last_sem,z_last,z_last_sem\n";
   std::string md =
-      "| dim | N | prep | history | mu | runs | converged | isostatic | phi_c | z_c | n_s | "
-      "last jammed phi | its p | its z |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "| dim | N | prep | history | mu | runs | converged | isostatic | floppy modes all local | "
+      "phi_c | z_c | n_s | last jammed phi | its p | its z |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& g : groups) {
     const auto& k = g.key;
-    csv += fmt::format("{},{},{},{},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", k.dim, k.n, k.prep,
+    csv += fmt::format("{},{},{},{},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", k.dim, k.n, k.prep,
                        k.history, k.mu, g.runs, g.converged, static_cast<double>(g.isostatic) / g.runs,
+                       g.only_local_floppy, g.local_floppy_known,
                        g.phi_c.mean, g.phi_c.sem, g.z_c.mean, g.z_c.sem, g.sliding_fraction.mean,
                        g.sliding_fraction.sem, g.mean_zeta.mean, g.mean_zeta.sem, g.phi_last.mean,
                        g.phi_last.sem, g.pressure_last.mean, g.pressure_last.sem, g.z_last.mean,
                        g.z_last.sem);
-    md += fmt::format("| {} | {} | {} | {} | {:g} | {} | {} | {}/{} | {} ± {} | {} ± {} | {} ± {} | {} ± {} | {:.1e} | {} ± {} |\n",
+    md += fmt::format("| {} | {} | {} | {} | {:g} | {} | {} | {}/{} | {}/{} | {} ± {} | {} ± {} | {} ± {} | {} ± {} | {:.1e} | {} ± {} |\n",
                       k.dim, k.n, k.prep, k.history, k.mu, g.runs, g.converged, g.isostatic, g.runs,
+                      g.only_local_floppy, g.local_floppy_known,
                       fixed(g.phi_c.mean, 4), fixed(g.phi_c.sem, 4), fixed(g.z_c.mean, 3), fixed(g.z_c.sem, 3),
                       fixed(g.sliding_fraction.mean, 3), fixed(g.sliding_fraction.sem, 3),
                       fixed(g.phi_last.mean, 4), fixed(g.phi_last.sem, 4), g.pressure_last.mean,

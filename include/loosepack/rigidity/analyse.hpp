@@ -53,6 +53,9 @@ struct RigidityReport {
   double rank_tolerance = 0.0;
   double rank_dropped_norm = 0.0;
   std::int64_t floppy_modes = 0;   // dofs - rank
+  // Of those, the ones of single particles moving with all others held fixed (with friction
+  // in 3D: one per sphere with two sticking contacts, rolling along the groove between them).
+  std::int64_t local_floppy_modes = 0;
   std::int64_t self_stresses = 0;  // constraints - rank
   std::int64_t hessian_zero_modes = 0;
   std::int64_t hessian_negative_modes = 0;

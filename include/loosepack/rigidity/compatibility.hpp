@@ -22,4 +22,12 @@ int constraints_of(const ContactNetwork<D>& network, const NetworkContact<D>& c)
 template <int D>
 SparseMatrix compatibility_matrix(const ContactNetwork<D>& network, const DofMap<D>& dofs);
 
+// Floppy modes of single particles, summed: for each particle of the map, the null space of
+// its own columns of c, i.e. its motions with every other particle held fixed. Each is a
+// floppy mode of c by itself, and those of different particles are independent. With
+// friction in 3D, a sphere with two sticking contacts has one: it rolls along the groove
+// between them. Use an unpinned map, so that every particle has all its coordinates.
+template <int D>
+std::int64_t local_floppy_modes(const SparseMatrix& c, const DofMap<D>& dofs, int particles);
+
 }  // namespace loosepack::rigidity

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,10 @@ struct RunRecord {
   bool converged = false;
   double sliding_fraction = 0.0, mean_zeta = 0.0;
   bool isostatic = false;  // rigidity verdict of the last jammed state
+  // Whether every floppy mode of the last jammed state is one of single particles (rigid
+  // but for, e.g., spheres rolling in the groove of their two contacts); empty for a
+  // summary written before loosepack reported local_floppy_modes.
+  std::optional<bool> only_local_floppy;
   long force_evaluations = 0;
   double wall_seconds = 0.0;
   std::string commit = "unknown";  // of the build that finished the run
@@ -61,6 +66,7 @@ MeanSem mean_sem(const std::vector<double>& values);
 struct GroupStats {
   GroupKey key;
   int runs = 0, converged = 0, isostatic = 0;
+  int only_local_floppy = 0, local_floppy_known = 0;  // runs with it, runs that report it
   MeanSem phi_c, z_c, sliding_fraction, mean_zeta, phi_last, pressure_last, z_last;
 };
 std::vector<GroupStats> group_stats(const std::vector<RunRecord>& runs);
