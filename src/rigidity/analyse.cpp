@@ -124,11 +124,12 @@ RigidityReport analyse_network(const ContactNetwork<D>& net, const RigidityOptio
   r.hessian_zero_modes = modes.zero;
   r.hessian_negative_modes = modes.negative;
   r.zero_eigenvalue_tolerance = modes.tolerance;
-  t = Clock::now();
-  // The eigenvalues need the translations projected out rather than a particle pinned.
+  // The eigenvalues need the translations projected out rather than a particle pinned, and
+  // single-particle modes every coordinate of each particle.
   const DofMap<D> free_dofs = DofMap<D>::reduced(coordination.rattler, net.frictional, false);
   r.local_floppy_modes =
       local_floppy_modes(compatibility_matrix(net, free_dofs), free_dofs, net.particles);
+  t = Clock::now();
   SparseMatrix h_free = stiffness_matrix(net, free_dofs);
   if (net.frictional) h_free = symmetric_part(h_free);
   const LowestEigenvalue lowest = lowest_eigenvalue(ss, h_free, free_dofs.translations(), modes,
