@@ -456,6 +456,21 @@ TEST_CASE("bad files are refused with the file named", "[io]") {
   }
 }
 
+TEST_CASE("a contact touching to within the rounding of wrapped positions reads back", "[io]") {
+  // A checkpoint listed this pair from unwrapped coordinates; from the wrapped ones written,
+  // its distance is 1.0000000000000002 against a reach of 1.
+  json s = base_state();
+  s["positions"][1] = {0.5 + 1.0000000000000002, 0.5, 0.5};
+  REQUIRE(s["positions"][1][0].get<double>() - 0.5 > 1.0);
+  const Packing<3> p = state_from_json<3>(s);
+  REQUIRE(p.springs.size() == 1);
+  CHECK(p.springs[0].i == 0);
+  CHECK(p.springs[0].j == 1);
+  // A real gap, however small against the particles, is still refused.
+  s["positions"][1] = {0.5 + 1.0 + 1e-12, 0.5, 0.5};
+  CHECK_THAT(input_error<3>(s), Contains("do not overlap"));
+}
+
 TEST_CASE("the writer refuses what it could not read back", "[io]") {
   auto p = random_packing<3>(default_diameters<3>(8), 0.3, 1);
   CHECK_THROWS_AS(state_to_json<3>(p, std::nan(""), {}), RunError);

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cerrno>
@@ -10,6 +11,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <cstdint>
+#include <limits>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -494,7 +496,10 @@ void read_contacts(const json& list, Packing<D>& p, const Checker& c) {
     const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
     const double distance = p.box.minimum_image(p.positions[ui] - p.positions[uj]).norm();
     const double reach = 0.5 * (p.diameters[ui] + p.diameters[uj]);
-    if (distance >= reach)
+    // The writer found the pair touching from unwrapped coordinates; wrapped into the box,
+    // its distance can come out a few ulps of L longer. Within that it still touches.
+    const double rounding = 8.0 * std::numeric_limits<double>::epsilon() * std::max(p.box.side, reach);
+    if (distance >= reach + rounding)
       c.fail(fmt::format("{} lists particles {} and {}, which do not overlap: gap {} "
                          "(distance {} >= (d_i + d_j)/2 = {})",
                          name, i, j, distance - reach, distance, reach));
