@@ -95,6 +95,24 @@ ModeCount bare_stiffness_modes(ContactNetwork<D> net, const DofMap<D>& dofs) {
   return count_modes(ss, stiffness_matrix(net, dofs), dofs.translations(), 1e-10);
 }
 
+// Three particles of diameter 1 at mutual distance 0.9 in the xy plane: each touches the
+// other two. No springs: every contact sticks.
+template <int D>
+Packing<D> frictional_triangle() {
+  Packing<D> p;
+  p.box.side = 10.0;
+  p.diameters = {1.0, 1.0, 1.0};
+  p.mu = 0.5;
+  const double pi = std::acos(-1.0);
+  for (int k = 0; k < 3; ++k) {
+    Vec<D> offset = Vec<D>::Zero();
+    offset[0] = std::cos(2 * pi * k / 3);
+    offset[1] = std::sin(2 * pi * k / 3);
+    p.positions.push_back(Vec<D>::Constant(5.0) + 0.9 / std::sqrt(3.0) * offset);
+  }
+  return p;
+}
+
 }  // namespace
 
 TEMPLATE_TEST_CASE_SIG("frictional stiffness matrix is the Jacobian of the forces",
@@ -122,16 +140,8 @@ TEMPLATE_TEST_CASE_SIG("frictional stiffness matrix is the Jacobian of the force
 }
 
 TEST_CASE("a frictional triangle: six constraints on seven coordinates", "[rigidity]") {
-  Packing<2> p;
-  p.box.side = 10.0;
-  p.diameters = {1.0, 1.0, 1.0};
-  p.mu = 0.5;
-  const double pi = std::acos(-1.0);
-  for (int k = 0; k < 3; ++k)
-    p.positions.push_back(Vec<2>(5.0, 5.0) + 0.9 / std::sqrt(3.0) *
-                                                 Vec<2>(std::cos(2 * pi * k / 3), std::sin(2 * pi * k / 3)));
   // Two contacts each: no rattler with friction. Springs 0: every contact sticks.
-  const RigidityReport rep = analyse_rigidity(p);
+  const RigidityReport rep = analyse_rigidity(frictional_triangle<2>());
   CHECK(rep.rattlers == 0);
   CHECK(rep.sliding_contacts == 0);
   CHECK(rep.dofs == 3 * 3 - 2);
@@ -204,30 +214,10 @@ TEMPLATE_TEST_CASE_SIG("a frictional jammed packing: constraints, rank and zero 
   CHECK(rep.hessian_zero_modes + rep.hessian_negative_modes <= rep.floppy_modes);
 }
 
-namespace {
-
-// Three spheres of diameter 1 at mutual distance 0.9 in a plane: every sphere touches the
-// other two. `sliding_pair`: the contact (0, 1) slides (its spring four times the cone).
-Packing<3> frictional_triangle(bool sliding_pair) {
-  Packing<3> p;
-  p.box.side = 10.0;
-  p.diameters = {1.0, 1.0, 1.0};
-  p.mu = 0.5;
-  const double pi = std::acos(-1.0);
-  for (int k = 0; k < 3; ++k)
-    p.positions.push_back(Vec<3>(5.0, 5.0, 5.0) +
-                          0.9 / std::sqrt(3.0) * Vec<3>(std::cos(2 * pi * k / 3), std::sin(2 * pi * k / 3), 0.0));
-  // f_n = k_n 0.1; the cone's spring length mu f_n / k_t = 0.05, along z (tangential).
-  if (sliding_pair) p.springs.push_back({0, 1, Vec<3>(0.0, 0.0, 0.2)});
-  return p;
-}
-
-}  // namespace
-
 TEST_CASE("a sphere with two sticking contacts rolls along the groove between them", "[rigidity]") {
   // Each sphere: 6 coordinates against 2 x 3 constraints, but rolling along n1 x n2 (out of
   // the plane) with the spin that keeps both contact points still costs nothing.
-  const RigidityReport sticking = analyse_rigidity(frictional_triangle(false));
+  const RigidityReport sticking = analyse_rigidity(frictional_triangle<3>());
   CHECK(sticking.rattlers == 0);
   CHECK(sticking.sliding_contacts == 0);
   CHECK(sticking.local_floppy_modes == 3);
@@ -237,7 +227,10 @@ TEST_CASE("a sphere with two sticking contacts rolls along the groove between th
 
   // A sliding contact resists only its normal: spheres 0 and 1 then have 3 + 1 constraints
   // on their 6 coordinates each (2 local modes), sphere 2 still rolls (1).
-  const RigidityReport sliding = analyse_rigidity(frictional_triangle(true));
+  Packing<3> one_sliding = frictional_triangle<3>();
+  // f_n = k_n 0.1, so the cone holds springs up to mu f_n / k_t = 0.05; this one is along z.
+  one_sliding.springs.push_back({0, 1, Vec<3>(0.0, 0.0, 0.2)});
+  const RigidityReport sliding = analyse_rigidity(one_sliding);
   CHECK(sliding.sliding_contacts == 1);
   CHECK(sliding.local_floppy_modes == 5);
   CHECK(sliding.floppy_modes == 15 - 7);
