@@ -12,14 +12,17 @@
 # machine, commits) and the figures.
 # Usage: benchmarks/reference_study.sh
 #   LOOSEPACK=binary (default build/loosepack), JOBS=k (default: all cores),
-#   SEEDS_EXTRA=k (default 2), OUT=folder of the runs (default runs/reference),
+#   SEEDS_EXTRA=k (default 2), OUT=folder of the runs (default data/reference/runs),
 #   DEST=aggregate folder (default data/reference).
+# The runs' results (summary, trace, histograms, log) are small and kept in the repository,
+# so the study continues on another machine; their checkpoints and jammed states are not
+# (.gitignore): a run in flight when a machine goes away starts again.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 bin=${LOOSEPACK:-build/loosepack}
 jobs=${JOBS:-$(nproc)}
 seeds_extra=${SEEDS_EXTRA:-2}
-out=${OUT:-runs/reference}
+out=${OUT:-data/reference/runs}
 dest=${DEST:-data/reference}
 export OPENBLAS_NUM_THREADS=1  # the rigidity analysis of each run: one core per run
 

@@ -201,12 +201,14 @@ class ProgressPrinter {
                    p.force_evals, p.wall_seconds);
         break;
       case TrialOutcome::Unjammed:
-        fmt::print(stderr, "      phi {:.8f} unjammed; step halved to {:.2e}\n", trial.phi, p.step_size);
+        fmt::print(stderr, "      phi {:.8f} unjammed  evals {:>9d}  total {:>10d}; step halved to {:.2e}\n",
+                   trial.phi, trial.summary.force_evals, p.force_evals, p.step_size);
         break;
       case TrialOutcome::Unconverged:
-        fmt::print(stderr, "      phi {:.8f} not resolved ({}, residual {:.2e}); step halved to {:.2e}\n",
+        fmt::print(stderr, "      phi {:.8f} not resolved ({}, residual {:.2e}, energy {:.3e})  evals {:>9d}  "
+                   "total {:>10d}; step halved to {:.2e}\n",
                    trial.phi, minimise::to_string(trial.summary.termination), trial.summary.max_residual,
-                   p.step_size);
+                   trial.summary.energy, trial.summary.force_evals, p.force_evals, p.step_size);
         break;
       case TrialOutcome::Finished:
         break;

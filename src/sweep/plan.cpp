@@ -75,7 +75,7 @@ std::vector<Task> tasks_of(const Plan& plan, const std::filesystem::path& out) {
     t.folder = out / t.name;
     t.args = {"decompress", "--dim", std::to_string(k.scene.dim), "--n", std::to_string(k.scene.n),
               "--mu", fmt::format("{:g}", k.mu), "--seed", std::to_string(k.seed), "--prep", k.prep,
-              "--history", k.history, "--out", t.folder.string(), "--continue", "--quiet"};
+              "--history", k.history, "--out", t.folder.string(), "--continue"};
     tasks.push_back(std::move(t));
   }
   std::set<std::string> names;
