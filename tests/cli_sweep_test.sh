@@ -40,7 +40,7 @@ after=$(stat -c %Y "$work"/sweep/2d-n32-mu0-frictional-static-seed1/summary.json
 [ ! -s "$work/none.txt" ] && pass || fail "task list of a finished sweep is not empty"
 "$bin" sweep --mu 0,0.5 --seeds 3 --scenes 2d-n32 --out "$work/sweep" --tasks "$work/tasks.txt" 2>/dev/null
 [ "$(wc -l <"$work/tasks.txt")" -eq 2 ] && pass || fail "task list: $(wc -l <"$work/tasks.txt") lines, not 2"
-while read -r line; do eval "$line" >/dev/null; done <"$work/tasks.txt"
+while read -r line; do eval "$line" >/dev/null 2>&1; done <"$work/tasks.txt"
 [ -f "$work/sweep/2d-n32-mu0.5-frictional-static-seed3/summary.json" ] && pass || fail "a task line did not finish its run"
 eval "$(head -1 "$work/tasks.txt")" 2>/dev/null && pass || fail "a finished task line run again failed"
 
@@ -88,5 +88,19 @@ if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
   [ -s "$work/aggp/jamming_points_2d.png" ] && [ -s "$work/aggp/jamming_points_2d.svg" ] && pass \
     || fail "no figure drawn"
 fi
+
+# Every run logs its trials: benchmarks/trial_costs.py finds as many accepted and failed
+# trials in the log of each (the first two were killed and resumed) as its summary counts.
+costs=$(python3 "$(dirname "$0")/../benchmarks/trial_costs.py" "$work"/sweep/*-seed1 "$work"/sweep/*-seed2 2>&1)
+python3 - "$work/sweep" <<EOF && pass || fail "trial lines do not match the summaries: $costs"
+import csv, io, json, sys
+rows = list(csv.DictReader(io.StringIO("""$costs""")))
+ok = len(rows) == 4
+for r in rows:
+    s = json.load(open(f"{sys.argv[1]}/{r['run']}/summary.json"))
+    ok &= int(r["accepted"]) == s["steps"] and int(r["failed"]) == s["unjammed_trials"] + s["unconverged_trials"]
+    ok &= int(r["accepted_evals"]) + int(r["failed_evals"]) <= s["force_evaluations"]
+sys.exit(not ok)
+EOF
 
 finish cli_sweep

@@ -238,8 +238,8 @@ int run(const DecompressArgs& args, const DecompressionConfig& config, const fs:
       throw InputError(fmt::format("{}: the state has {} particles but the config says n = {}",
                                    checkpoint_path.string(), progress.jammed.size(), config.n));
     if (!args.quiet)
-      fmt::print(stderr, "resuming {} at step {} (phi {:.8f})\n", dir.string(),
-                 progress.trace.back().step, progress.trace.back().measures.phi);
+      fmt::print(stderr, "resuming {} at step {} (phi {:.8f}) after {} trials\n", dir.string(),
+                 progress.trace.back().step, progress.trace.back().measures.phi, progress.trials);
   } else {
     if (!args.quiet)
       fmt::print(stderr, "preparing {}D, N = {}, seed {}: {}\n", D, config.n, config.seed,
@@ -259,9 +259,11 @@ int run(const DecompressArgs& args, const DecompressionConfig& config, const fs:
     print(progress, first);
   }
   DecompressionHooks<D> hooks;
+  // The line before the checkpoint: a run killed between the two has logged the trial it
+  // repeats, and the log's "resuming ... after K trials" says which lines count.
   hooks.after_step = [&](const DecompressionProgress<D>& p, const TrialReport& trial) {
-    write_outputs(p, trial);
     print(p, trial);
+    write_outputs(p, trial);
   };
   continue_decompression(config, progress, hooks);
   const auto result = decompression_result(config, progress);

@@ -1,0 +1,85 @@
+#!/usr/bin/env python3
+"""Where a decompression's force evaluations go, from the trial lines of its decompress.log.
+
+Usage: benchmarks/trial_costs.py RUN_FOLDER... [--csv OUT.csv]
+
+Per run: evaluations of the frictional compression's steps (0 with the frictionless
+preparation), of accepted trials and of trials that did not balance (stalled, budget) or
+unjammed; the largest accepted trial; and how many accepted trials came after k >= 1
+failed trials in a row (the longest such k). These say what a cheaper rule for a failing
+trial (a smaller budget, fewer retries) would have changed.
+"""
+import argparse
+import collections
+import csv
+import pathlib
+import re
+import sys
+
+ACCEPTED = re.compile(r"^step\s+(\d+)\s+phi (\S+)\s+p (\S+).*evals\s+(\d+)\s+total\s+(\d+)")
+FAILED = re.compile(r"^\s+phi (\S+) (unjammed|not resolved \((\w+)[^)]*\))\s+evals\s+(\d+)")
+RESUMING = re.compile(r"^resuming .* after (\d+) trials")
+COMPRESS = re.compile(r"^compress .*evals\s+(\d+)")
+
+
+def costs_of(log: pathlib.Path) -> dict:
+    compression_evals = 0
+    trials = []  # (accepted, evals, kind) in the order run
+    for line in log.read_text().splitlines():
+        if line.startswith("preparing "):
+            compression_evals = 0  # a preparation killed before its first checkpoint starts again
+        elif m := RESUMING.match(line):
+            del trials[int(m.group(1)):]  # lines after the checkpoint were run again
+        elif m := COMPRESS.match(line):
+            compression_evals += int(m.group(1))
+        elif m := ACCEPTED.match(line):
+            if int(m.group(1)) > 0:  # step 0 is the prepared state
+                trials.append((True, int(m.group(4)), "accepted"))
+        elif m := FAILED.match(line):
+            kind = "unjammed" if m.group(2) == "unjammed" else m.group(3)
+            trials.append((False, int(m.group(4)), kind))
+    kinds = collections.Counter(kind for _, _, kind in trials)
+    row = {"run": log.parent.name, "compression_evals": compression_evals,
+           "accepted": kinds["accepted"],
+           "accepted_evals": sum(e for ok, e, _ in trials if ok),
+           "max_accepted_evals": max((e for ok, e, _ in trials if ok), default=0),
+           "failed": sum(1 for ok, _, _ in trials if not ok),
+           "failed_evals": sum(e for ok, e, _ in trials if not ok),
+           "budget": kinds["budget_exhausted"], "stalled": kinds["stalled"],
+           "unjammed": kinds["unjammed"],
+           "other": sum(n for k, n in kinds.items()
+                        if k not in ("accepted", "budget_exhausted", "stalled", "unjammed")),
+           "accepted_after_failures": 0, "longest_failure_run_recovered": 0}
+    streak = 0
+    for ok, _, _ in trials:
+        if ok and streak > 0:
+            row["accepted_after_failures"] += 1
+            row["longest_failure_run_recovered"] = max(row["longest_failure_run_recovered"], streak)
+        streak = 0 if ok else streak + 1
+    row["trailing_failures"] = streak
+    spent = row["accepted_evals"] + row["failed_evals"]
+    row["failed_share"] = round(row["failed_evals"] / spent, 3) if spent else 0.0
+    return row
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("runs", nargs="+", type=pathlib.Path)
+    parser.add_argument("--csv", type=pathlib.Path)
+    args = parser.parse_args()
+    rows = []
+    for folder in args.runs:
+        log = folder / "decompress.log"
+        if not log.is_file():
+            print(f"trial_costs: {log} does not exist", file=sys.stderr)
+            return 2
+        rows.append(costs_of(log))
+    out = open(args.csv, "w", newline="") if args.csv else sys.stdout
+    writer = csv.DictWriter(out, fieldnames=list(rows[0].keys()))
+    writer.writeheader()
+    writer.writerows(rows)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
