@@ -27,7 +27,10 @@ def costs_of(log: pathlib.Path) -> dict:
     trials = []  # (accepted, evals, kind) in the order run
     for line in log.read_text().splitlines():
         if line.startswith("preparing "):
-            compression_evals = 0  # a preparation killed before its first checkpoint starts again
+            # the run starts (again, if its folder lost its checkpoint or it was killed
+            # before the first one)
+            compression_evals = 0
+            trials.clear()
         elif m := RESUMING.match(line):
             del trials[int(m.group(1)):]  # lines after the checkpoint were run again
         elif m := COMPRESS.match(line):
