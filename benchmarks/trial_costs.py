@@ -6,8 +6,10 @@ Usage: benchmarks/trial_costs.py RUN_FOLDER... [--csv OUT.csv]
 Per run: evaluations of the frictional compression's steps (0 with the frictionless
 preparation), of accepted trials and of trials that did not balance (stalled, budget) or
 unjammed; the largest accepted trial; and how many accepted trials came after k >= 1
-failed trials in a row (the longest such k). These say what a cheaper rule for a failing
-trial (a smaller budget, fewer retries) would have changed.
+failed trials in a row (the longest such k); and the trials at a phi where one had failed
+before (from an earlier state), failed or accepted. These say what a cheaper rule for a
+failing trial (a smaller budget, fewer retries, no retry of a failed phi) would have
+changed.
 """
 import argparse
 import collections
@@ -24,7 +26,7 @@ COMPRESS = re.compile(r"^compress .*evals\s+(\d+)")
 
 def costs_of(log: pathlib.Path) -> dict:
     compression_evals = 0
-    trials = []  # (accepted, evals, kind) in the order run
+    trials = []  # (accepted, evals, kind, phi as logged) in the order run
     for line in log.read_text().splitlines():
         if line.startswith("preparing "):
             # the run starts (again, if its folder lost its checkpoint or it was killed
@@ -37,28 +39,37 @@ def costs_of(log: pathlib.Path) -> dict:
             compression_evals += int(m.group(1))
         elif m := ACCEPTED.match(line):
             if int(m.group(1)) > 0:  # step 0 is the prepared state
-                trials.append((True, int(m.group(4)), "accepted"))
+                trials.append((True, int(m.group(4)), "accepted", m.group(2)))
         elif m := FAILED.match(line):
             kind = "unjammed" if m.group(2) == "unjammed" else m.group(3)
-            trials.append((False, int(m.group(4)), kind))
-    kinds = collections.Counter(kind for _, _, kind in trials)
+            trials.append((False, int(m.group(4)), kind, m.group(1)))
+    kinds = collections.Counter(kind for _, _, kind, _ in trials)
     row = {"run": log.parent.name, "compression_evals": compression_evals,
            "accepted": kinds["accepted"],
-           "accepted_evals": sum(e for ok, e, _ in trials if ok),
-           "max_accepted_evals": max((e for ok, e, _ in trials if ok), default=0),
-           "failed": sum(1 for ok, _, _ in trials if not ok),
-           "failed_evals": sum(e for ok, e, _ in trials if not ok),
+           "accepted_evals": sum(e for ok, e, _, _ in trials if ok),
+           "max_accepted_evals": max((e for ok, e, _, _ in trials if ok), default=0),
+           "failed": sum(1 for ok, _, _, _ in trials if not ok),
+           "failed_evals": sum(e for ok, e, _, _ in trials if not ok),
            "budget": kinds["budget_exhausted"], "stalled": kinds["stalled"],
            "unjammed": kinds["unjammed"],
            "other": sum(n for k, n in kinds.items()
                         if k not in ("accepted", "budget_exhausted", "stalled", "unjammed")),
-           "accepted_after_failures": 0, "longest_failure_run_recovered": 0}
+           "accepted_after_failures": 0, "longest_failure_run_recovered": 0,
+           "failed_at_failed_phi": 0, "failed_at_failed_phi_evals": 0, "accepted_at_failed_phi": 0}
     streak = 0
-    for ok, _, _ in trials:
+    failed_phis = set()
+    for ok, evals, _, phi in trials:
         if ok and streak > 0:
             row["accepted_after_failures"] += 1
             row["longest_failure_run_recovered"] = max(row["longest_failure_run_recovered"], streak)
         streak = 0 if ok else streak + 1
+        # A phi tried again from a later state: whether a failure there repeats.
+        if phi in failed_phis:
+            row["accepted_at_failed_phi" if ok else "failed_at_failed_phi"] += 1
+            if not ok:
+                row["failed_at_failed_phi_evals"] += evals
+        if not ok:
+            failed_phis.add(phi)
     row["trailing_failures"] = streak
     spent = row["accepted_evals"] + row["failed_evals"]
     row["failed_share"] = round(row["failed_evals"] / spent, 3) if spent else 0.0
