@@ -1,9 +1,10 @@
 // Cost of one force evaluation per particle, against N, on random scenes at the packing
 // fractions of the shared benchmark scenes (3D phi = 0.65, 2D bidisperse phi = 0.86), and
 // on the same scenes partly relaxed by FIRE, where contacts are as many as in the tail of a
-// minimisation. The evaluations alternate between two positions 1e-7 apart, as successive
-// steps of a minimiser do, so the input is read afresh each time. Also the list build and
-// the selection of the candidates.
+// minimisation; and on those relaxed scenes with friction (mu = 1, k_t = k_n, rotations
+// and a spring per contact). The evaluations alternate between two positions 1e-7 apart,
+// as successive steps of a minimiser do, so the input is read afresh each time. Also the
+// list build and the selection of the candidates.
 #include <algorithm>
 #include <random>
 #include <vector>
@@ -44,11 +45,12 @@ Eigen::VectorXd nudged(const Eigen::VectorXd& x) {
   return y;
 }
 
-template <int D>
+template <int D, class Tangential = NoTangential>
 void time_evaluations(benchmark::State& state, const Packing<D>& p) {
+  using S = System<D, Tangential>;
   const int n = p.size();
-  System<D> system(p);
-  const Eigen::VectorXd x0 = System<D>::coordinates_of(p), x1 = nudged(x0);
+  S system(p);
+  const Eigen::VectorXd x0 = S::coordinates_of(p), x1 = nudged(x0);
   Eigen::VectorXd f(x0.size());
   system.evaluate(x0, f);  // builds the neighbour list outside the timed loop
   bool odd = false;
@@ -75,6 +77,16 @@ void force_evaluation(benchmark::State& state) {
 template <int D>
 void force_evaluation_relaxed(benchmark::State& state) {
   time_evaluations<D>(state, relaxed_scene<D>(static_cast<int>(state.range(0))));
+}
+
+// No spring is committed, so the springs are the tangential displacements of the 1e-7
+// nudge and none slides: this times the sticking branch, that of most contacts.
+template <int D>
+void force_evaluation_frictional(benchmark::State& state) {
+  Packing<D> p = relaxed_scene<D>(static_cast<int>(state.range(0)));
+  p.mu = 1.0;
+  p.kt = p.kn;
+  time_evaluations<D, SpringTangential>(state, p);
 }
 
 template <int D>
@@ -127,6 +139,10 @@ BENCHMARK_TEMPLATE(force_evaluation, 2)->RangeMultiplier(4)->Range(256, 65536)
 BENCHMARK_TEMPLATE(force_evaluation_relaxed, 3)->Arg(1024)->Arg(16384)
     ->ComputeStatistics("min", fastest);
 BENCHMARK_TEMPLATE(force_evaluation_relaxed, 2)->Arg(1024)->Arg(16384)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(force_evaluation_frictional, 3)->Arg(1024)->Arg(16384)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(force_evaluation_frictional, 2)->Arg(1024)->Arg(16384)
     ->ComputeStatistics("min", fastest);
 BENCHMARK_TEMPLATE(neighbour_list_build, 3)->Arg(1024)->Arg(16384)
     ->ComputeStatistics("min", fastest);
