@@ -90,7 +90,7 @@ if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
 fi
 
 # Every run logs its trials: benchmarks/trial_costs.py finds as many accepted and failed
-# trials in the log of each (the first two were killed and resumed) as its summary counts.
+# trials in the log of each (two were killed and resumed) as its summary counts.
 costs=$(python3 "$(dirname "$0")/../benchmarks/trial_costs.py" "$work"/sweep/*-seed1 "$work"/sweep/*-seed2 2>&1)
 python3 - "$work/sweep" <<EOF && pass || fail "trial lines do not match the summaries: $costs"
 import csv, io, json, sys
