@@ -9,7 +9,8 @@ unjammed; the largest accepted trial; and how many accepted trials came after k 
 failed trials in a row (the longest such k); and the trials at a phi where one had failed
 before (from an earlier state), failed or accepted. These say what a cheaper rule for a
 failing trial (a smaller budget, fewer retries, no retry of a failed phi) would have
-changed.
+changed. failed_bracket is the width of [highest failed phi below the last accepted one,
+the last accepted one]: how closely the failures bracket the end of the jammed branch.
 """
 import argparse
 import collections
@@ -71,6 +72,13 @@ def costs_of(log: pathlib.Path) -> dict:
         if not ok:
             failed_phis.add(phi)
     row["trailing_failures"] = streak
+    # The jammed branch's end as the failures bracket it: the last accepted phi and the
+    # highest phi below it where a trial failed.
+    accepted_phis = [float(phi) for ok, _, _, phi in trials if ok]
+    last = accepted_phis[-1] if accepted_phis else float("nan")
+    below = [float(phi) for ok, _, _, phi in trials if not ok and float(phi) < last]
+    row["last_accepted_phi"] = last
+    row["failed_bracket"] = f"{last - max(below):.3g}" if below else ""
     spent = row["accepted_evals"] + row["failed_evals"]
     row["failed_share"] = round(row["failed_evals"] / spent, 3) if spent else 0.0
     return row
