@@ -29,6 +29,20 @@ n=$(ls "$work"/sweep/*/summary.json 2>/dev/null | wc -l)
 python3 -c "import json,sys; j=json.load(open('$work/sweep/sweep.json')); s=j['sessions']
 sys.exit(not (len(s)==2 and s[1]['ended'] and s[1]['ran']==s[1]['to_run'] and abs(j['wall_seconds']-sum(x['wall_seconds'] for x in s))<1e-9))" \
   && pass || fail "sweep.json after the resumed sweep: $(cat "$work/sweep/sweep.json")"
+# Runs that did not converge are listed as unresolved (they have a summary saying so),
+# apart from runs that left no summary (failed): none here.
+python3 -c "import json,sys; j=json.load(open('$work/sweep/sweep.json')); s=j['sessions'][1]
+ok = s['failed'] == [] and all(not json.load(open('$work/sweep/'+r+'/summary.json'))['converged'] for r in s['unresolved'])
+sys.exit(not ok)" && pass || fail "sweep.json unresolved/failed: $(cat "$work/sweep/sweep.json")"
+# A run that cannot start (its run.json is a folder) leaves no summary: the sweep goes on,
+# exits 1 and lists it as failed.
+mkdir -p "$work/sw3/2d-n32-mu0-frictional-static-seed1/run.json"
+"$bin" sweep --mu 0 --seeds 2 --scenes 2d-n32 --out "$work/sw3" --quiet 2>/dev/null
+rc=$?
+python3 -c "import json,sys; s=json.load(open('$work/sw3/sweep.json'))['sessions'][0]
+sys.exit(not (s['failed'] == ['2d-n32-mu0-frictional-static-seed1'] and s['unresolved'] == [] and s['ran'] == 2))" \
+  && [ "$rc" -eq 1 ] && [ -f "$work/sw3/2d-n32-mu0-frictional-static-seed2/summary.json" ] && pass \
+  || fail "a run that could not start: exit $rc, $(cat "$work/sw3/sweep.json")"
 
 # Finished runs are skipped; the task list holds only the runs still to do, and running a
 # task line (as GNU parallel or a Slurm array would) finishes that run.

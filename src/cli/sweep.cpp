@@ -102,7 +102,9 @@ int run_sweep(const SweepArgs& a) {
   const auto started = std::chrono::steady_clock::now();
   const std::time_t started_at = std::time(nullptr);
   std::size_t done = 0;
-  std::vector<std::string> failed;
+  // Runs that ended without a converged result (exit 1 with a summary: a result all the
+  // same, e.g. a frictional collapse not bracketed), and runs that left no summary.
+  std::vector<std::string> unresolved, failed;
   // One record per session, rewritten after every run, so that a killed sweep's time is
   // kept up to its last finished run; a resumed sweep's time is the sum over sessions.
   const fs::path record = fs::path(a.out) / "sweep.json";
@@ -118,6 +120,7 @@ int run_sweep(const SweepArgs& a) {
                               {"to_run", pending.size()},
                               {"ran", done},
                               {"ended", ended},
+                              {"unresolved", unresolved},
                               {"failed", failed},
                               {"machine", sweep::machine_description()}};
     double total = 0.0;
@@ -130,15 +133,16 @@ int run_sweep(const SweepArgs& a) {
   sweep::run_jobs(pending, jobs, [&](const sweep::JobResult& r) {
     const auto& task = *pending_tasks[r.index];
     ++done;
-    if (r.exit_code != 0) failed.push_back(task.name);
+    if (r.exit_code != 0)
+      (fs::exists(task.folder / "summary.json") ? unresolved : failed).push_back(task.name);
     write_record(false);
     if (!a.quiet) fmt::print(stderr, "[{}/{}] {}\n", done, pending.size(), result_line(task, r));
   });
   const double wall = write_record(true);
   if (!a.quiet)
-    fmt::print(stderr, "sweep: {} runs in {:.0f} s ({} did not converge or failed)\n", pending.size(),
-               wall, failed.size());
-  return failed.empty() ? 0 : 1;
+    fmt::print(stderr, "sweep: {} runs in {:.0f} s ({} did not converge, {} failed)\n", pending.size(),
+               wall, unresolved.size(), failed.size());
+  return unresolved.empty() && failed.empty() ? 0 : 1;
 }
 
 }  // namespace
