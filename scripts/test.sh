@@ -18,8 +18,9 @@ if [ "${LOOSEPACK_ASAN:-1}" != 0 ]; then
     export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer
   fi
   export UBSAN_OPTIONS="print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
-  # The frictional decompressions and the bench smoke test run 5x slower sanitized (10 of
-  # the 15 minutes on 2 cores); they run unsanitized above, the rest of the code paths here.
+  # The frictional decompressions and the bench smoke test run 5-25x slower sanitized (the
+  # history variants 43 s unsanitized, over 13 minutes sanitized, on a slow 2-core box);
+  # they run unsanitized above, the rest of the code paths here.
   (cd build-asan && ctest --output-on-failure -j"$(nproc)" -L fast \
-    -E "every accepted frictional state|frictional checkpoint restores|^cli_friction$|^cli_bench$")
+    -E "every accepted frictional state|frictional checkpoint restores|history variants reset|a step grows at most twofold|^cli_friction$|^cli_bench$")
 fi
