@@ -96,10 +96,10 @@ def main() -> int:
             print(f"trial_costs: {log} does not exist", file=sys.stderr)
             return 2
         rows.append(costs_of(log))
-    out = open(args.csv, "w", newline="") if args.csv else sys.stdout
-    writer = csv.DictWriter(out, fieldnames=list(rows[0].keys()))
-    writer.writeheader()
-    writer.writerows(rows)
+    with (open(args.csv, "w", newline="") if args.csv else sys.stdout) as out:
+        writer = csv.DictWriter(out, fieldnames=list(rows[0].keys()))
+        writer.writeheader()
+        writer.writerows(rows)
     return 0
 
 

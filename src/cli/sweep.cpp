@@ -134,7 +134,7 @@ int run_sweep(const SweepArgs& a) {
     const auto& task = *pending_tasks[r.index];
     ++done;
     if (r.exit_code != 0)
-      (fs::exists(task.folder / "summary.json") ? unresolved : failed).push_back(task.name);
+      (sweep::finished(task) ? unresolved : failed).push_back(task.name);
     write_record(false);
     if (!a.quiet) fmt::print(stderr, "[{}/{}] {}\n", done, pending.size(), result_line(task, r));
   });
