@@ -47,7 +47,8 @@ def label_zero(ax, zero_at, mus):
     """Decade ticks, and "0" at the position standing in for mu = 0."""
     if 0.0 not in mus:
         return
-    top = max(mus)
+    # (A set of mu = 0 runs alone still gets a decade to the right.)
+    top = max([m for m in mus if m > 0], default=10 * zero_at)
     ticks = [10.0 ** k for k in range(math.floor(math.log10(zero_at)) + 1, math.ceil(math.log10(top)) + 1)]
     ticks = [t for t in ticks if t > 1.5 * zero_at]
     ax.set_xticks([zero_at] + ticks)

@@ -101,6 +101,9 @@ if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
   "$bin" aggregate "$work/sweep" --out "$work/aggp" >/dev/null 2>&1
   [ -s "$work/aggp/jamming_points_2d.png" ] && [ -s "$work/aggp/jamming_points_2d.svg" ] && pass \
     || fail "no figure drawn"
+  # Runs at mu = 0 alone have no positive mu to set the log axis by.
+  "$bin" aggregate "$work/sweep/2d-n32-mu0-frictional-static-seed1" --out "$work/aggp0" >/dev/null 2>&1
+  [ -s "$work/aggp0/jamming_points_2d.png" ] && pass || fail "no figure drawn for mu = 0 alone"
 fi
 
 # Every run logs its trials: benchmarks/trial_costs.py finds as many accepted and failed
