@@ -16,7 +16,9 @@ Reads DIR/jamming_points.csv, states.csv and distributions.csv and writes:
 Figures whose data the aggregate does not hold are skipped.
 """
 import math
+import operator
 import os
+import re
 import sys
 from collections import defaultdict
 
@@ -24,6 +26,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, MaxNLocator, NullFormatter  # noqa: E402
 
 from plot_common import rows, save  # noqa: E402  (beside this script)
 
@@ -115,13 +118,52 @@ def collapse(out, states):
         save(fig, out, f"collapse_{dim}d")
 
 
-def power_laws(out, points):
+def plain_log_ticks(ax):
+    """Decade ticks, 1, 2 and 5 per decade on short spans or a few plain ticks on spans under
+    threefold, labelled plainly: spans under a decade otherwise get minor labels in
+    scientific notation that overlap."""
+    for axis, limits in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
+        lo, hi = sorted(limits)
+        if lo > 0 and hi / lo < 3:
+            axis.set_major_locator(MaxNLocator(nbins=4))
+        else:
+            subs = (1.0, 2.0, 5.0) if lo > 0 and hi / lo < 30 else (1.0,)
+            axis.set_major_locator(LogLocator(base=10, subs=subs))
+        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        axis.set_minor_formatter(NullFormatter())
+
+
+def in_fit_range(law, mu):
+    """Whether mu lies in the range a law of power_laws.csv was fitted over ("0 < mu <= 0.1")."""
+    m = re.match(r"\s*([-+.\deE]+) (<=?) mu (<=?) ([-+.\deE]+)", law["range"])
+    if not m:
+        return True
+    below = {"<": operator.lt, "<=": operator.le}
+    return below[m.group(2)](float(m.group(1)), mu) and below[m.group(3)](mu, float(m.group(4)))
+
+
+def draw_fit(ax, laws, key, name, points):
+    """The fitted law of power_laws.csv over its points (mu, x) in its range, with its exponent."""
+    law = laws.get(key + (name,))
+    if not law or int(law["points"]) < 2:
+        return
+    xs = [x for mu, x in points if in_fit_range(law, mu)]
+    if len(xs) < 2:
+        return
+    a, c = float(law["exponent"]), float(law["prefactor"])
+    lo, hi = min(xs), max(xs)
+    ax.loglog([lo, hi], [c * lo ** a, c * hi ** a], "k:", lw=1,
+              label=f"fit {name}: {a:.2f} ± {float(law['exponent_err']):.2f}")
+
+
+def power_laws(out, points, law_rows):
+    laws = {(r["dim"], r["prep"], r["history"], r["law"]): r for r in law_rows}
     for dim in sorted({r["dim"] for r in points}):
         groups = defaultdict(list)
         for r in points:
             if r["dim"] == dim:
                 groups[series_key(r)].append(r)
-        fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+        fig, axes = plt.subplots(1, 3, figsize=(15, 4), gridspec_kw={"wspace": 0.35})
         drawn = False
         for (prep, history), g in sorted(groups.items()):
             g.sort(key=lambda r: float(r["mu"]))
@@ -134,15 +176,20 @@ def power_laws(out, points):
             dphi0 = [phi0 - float(r["phi_c"]) for r in g[1:]]
             dz0 = [z0 - float(r["z_c"]) for r in g[1:]]
             keep = [(m, a, b) for m, a, b in zip(mus, dphi0, dz0) if a > 0 and b > 0]
+            key = (dim, prep, history)
             if keep:
                 axes[0].loglog([k[0] for k in keep], [k[1] for k in keep], "o-", label=f"dphi_c,0 {label}")
                 axes[0].loglog([k[0] for k in keep], [k[2] for k in keep], "s--", label=f"dz_c,0 {label}")
                 axes[1].loglog([k[2] for k in keep], [k[1] for k in keep], "o-", label=label)
+                draw_fit(axes[0], laws, key, "dphi_c0_vs_mu", [(k[0], k[0]) for k in keep])
+                draw_fit(axes[0], laws, key, "dz_c0_vs_mu", [(k[0], k[0]) for k in keep])
+                draw_fit(axes[1], laws, key, "dphi_c0_vs_dz_c0", [(k[0], k[2]) for k in keep])
                 drawn = True
-            dinf = [(float(r["z_c"]) - z_inf, float(r["phi_c"]) - phi_inf) for r in g[:-1]]
-            dinf = [d for d in dinf if d[0] > 0 and d[1] > 0]
+            dinf = [(float(r["mu"]), float(r["z_c"]) - z_inf, float(r["phi_c"]) - phi_inf) for r in g[:-1]]
+            dinf = [d for d in dinf if d[1] > 0 and d[2] > 0]
             if dinf:
-                axes[2].loglog([d[0] for d in dinf], [d[1] for d in dinf], "o-", label=label)
+                axes[2].loglog([d[1] for d in dinf], [d[2] for d in dinf], "o-", label=label)
+                draw_fit(axes[2], laws, key, "dphi_cinf_vs_dz_cinf", [(d[0], d[1]) for d in dinf])
                 drawn = True
         if not drawn:
             plt.close(fig)
@@ -154,6 +201,7 @@ def power_laws(out, points):
         axes[2].set_xlabel("Delta z_c,inf")
         axes[2].set_ylabel("Delta phi_c,inf")
         for ax in axes:
+            plain_log_ticks(ax)
             ax.grid(True, which="both", alpha=0.3)
             ax.legend(fontsize=7)
         fig.suptitle(f"{dim}D: power laws in mu (fitted exponents in power_laws.csv)")
@@ -180,7 +228,9 @@ def distributions(out, dist):
                     pts = sorted((r for r in pts if math.isfinite(float(r["bin_high"]))),
                                  key=lambda r: float(r["bin_low"]))
                     x = [0.5 * (float(r["bin_low"]) + float(r["bin_high"])) for r in pts]
-                    ax.semilogy(x, [float(r["density"]) or math.nan for r in pts], "o-", ms=3, label=f"mu = {mu:g}")
+                    # One colour per mu in every panel (f_t has no mu = 0 curve).
+                    ax.semilogy(x, [float(r["density"]) or math.nan for r in pts], "o-", ms=3,
+                                color=f"C{mus.index(mu) % 10}", label=f"mu = {mu:g}")
                 ax.set_xlabel({"force_fn": "f_n / <f_n>", "force_ft": "f_t / <f_t>", "zeta": "zeta = |f_t| / (mu f_n)"}[q])
                 ax.set_ylabel("probability density")
                 ax.grid(True, which="both", alpha=0.3)
@@ -252,7 +302,7 @@ def main():
         sys.exit(f"{out}: no jamming_points.csv (run loosepack aggregate first)")
     jamming_points(out, points)
     collapse(out, states)
-    power_laws(out, points)
+    power_laws(out, points, rows_if_present(os.path.join(out, "power_laws.csv")))
     distributions(out, dist)
     sliding_fraction(out, points)
     z_phi_histories(out, states)
