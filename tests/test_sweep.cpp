@@ -10,7 +10,7 @@
 using namespace loosepack;
 using namespace loosepack::sweep;
 
-TEST_CASE("a sweep plan lists every run once, slowest first, and refuses bad settings", "[sweep]") {
+TEST_CASE("a sweep plan lists every run once, seed by seed, and refuses bad settings", "[sweep]") {
   Plan plan;  // the default: 8 mu x 5 seeds x 2 scenes
   const auto tasks = tasks_of(plan, "/tmp/sweep");
   CHECK(tasks.size() == 80);
@@ -19,6 +19,11 @@ TEST_CASE("a sweep plan lists every run once, slowest first, and refuses bad set
   CHECK(names.size() == tasks.size());
   CHECK(tasks.front().name == "3d-n1024-mu10-frictional-static-seed1");
   CHECK(tasks.back().name == "2d-n1024-mu0-frictional-static-seed5");
+  // Seed by seed: every setting at seed 1 before any at seed 2; within a seed 3D first.
+  for (std::size_t k = 0; k < 16; ++k) CHECK(tasks[k].name.substr(tasks[k].name.size() - 5) == "seed1");
+  CHECK(tasks[7].name == "3d-n1024-mu0-frictional-static-seed1");
+  CHECK(tasks[8].name == "2d-n1024-mu10-frictional-static-seed1");
+  CHECK(tasks[16].name == "3d-n1024-mu10-frictional-static-seed2");
   CHECK(tasks.front().folder == std::filesystem::path("/tmp/sweep") / tasks.front().name);
   // Every task resumes or skips its run when started again.
   for (const auto& t : tasks) CHECK(std::find(t.args.begin(), t.args.end(), "--continue") != t.args.end());

@@ -64,8 +64,8 @@ std::vector<Task> tasks_of(const Plan& plan, const std::filesystem::path& out) {
             keys.push_back({scene, mu, prep, history, seed});
           }
   std::stable_sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
-    return std::make_tuple(-a.scene.dim, -a.scene.n, -a.mu) <
-           std::make_tuple(-b.scene.dim, -b.scene.n, -b.mu);
+    return std::make_tuple(a.seed, -a.scene.dim, -a.scene.n, -a.mu) <
+           std::make_tuple(b.seed, -b.scene.dim, -b.scene.n, -b.mu);
   });
   std::vector<Task> tasks;
   for (const auto& k : keys) {

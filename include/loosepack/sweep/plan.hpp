@@ -32,8 +32,10 @@ struct Task {
   std::vector<std::string> args;
 };
 
-// Every task of the plan, the slowest first (3D, then large mu): in a pool of processes
-// the long runs start early. Throws InputError naming the first setting a run would refuse.
+// Every task of the plan, seed by seed, and within a seed 3D first, then large N and large
+// mu: a sweep stopped part way (runs of hours, over several sessions) holds a few seeds of
+// every setting rather than every seed of some, and its tail is the short 2D frictionless
+// runs. Throws InputError naming the first setting a run would refuse.
 std::vector<Task> tasks_of(const Plan& plan, const std::filesystem::path& out);
 
 // A run folder holding summary.json has finished.
