@@ -119,5 +119,19 @@ for r in rows:
     ok &= int(r["accepted_evals"]) + int(r["failed_evals"]) <= s["force_evaluations"]
 sys.exit(not ok)
 EOF
+# benchmarks/resolution_estimate.py refits each run as the solver did: uncut, its phi_c,
+# z_c and force evaluations are those of the summary.
+est=$(python3 "$(dirname "$0")/../benchmarks/resolution_estimate.py" --resolution 1e-300 "$work"/sweep/*-seed1 "$work"/sweep/*-seed2 2>&1)
+python3 - "$work/sweep" <<EOF && pass || fail "resolution_estimate.py does not refit the summaries: $est"
+import csv, io, json, math, sys
+rows = list(csv.DictReader(io.StringIO("""$est""")))
+ok = len(rows) == 4
+for r in rows:
+    s = json.load(open(f"{sys.argv[1]}/{r['run']}/summary.json"))
+    ok &= int(r["force_evals"]) == s["force_evaluations"] == int(r["force_evals_cut"])
+    ok &= abs(float(r["phi_c"]) - s["phi_c"]) < 1e-5 and abs(float(r["z_c"]) - s["z_c"]) < 1e-3
+    ok &= r["phi_c"] == r["phi_c_cut"]
+sys.exit(not ok)
+EOF
 
 finish cli_sweep
