@@ -123,7 +123,7 @@ EOF
 # z_c and force evaluations are those of the summary.
 est=$(python3 "$(dirname "$0")/../benchmarks/resolution_estimate.py" --resolution 1e-300 "$work"/sweep/*-seed1 "$work"/sweep/*-seed2 2>&1)
 python3 - "$work/sweep" <<EOF && pass || fail "resolution_estimate.py does not refit the summaries: $est"
-import csv, io, json, math, sys
+import csv, io, json, sys
 rows = list(csv.DictReader(io.StringIO("""$est""")))
 ok = len(rows) == 4
 for r in rows:
