@@ -14,7 +14,9 @@ import argparse
 import csv
 import math
 import os
-import re
+import pathlib
+
+from trial_costs import trials_of  # beside this script
 
 PRESSURE_MAX = 1e-4  # DecompressionConfig::fit_pressure_max
 MIN_POINTS = 4
@@ -47,20 +49,15 @@ def jamming_fit(states):
 def estimate(run, resolution):
     with open(os.path.join(run, "trace.csv")) as f:
         states = [(float(r["phi"]), float(r["pressure"]), float(r["z"])) for r in csv.DictReader(f)]
-    accepted, total, cut = 0, 0, None
-    with open(os.path.join(run, "decompress.log")) as f:
-        for line in f:
-            if line.startswith("resuming"):
-                continue
-            step = re.match(r"step\s+(\d+)\s.*\stotal\s+(\d+)", line)
-            if step:
-                accepted, total = int(step.group(1)), int(step.group(2))
-                continue
-            failed = re.search(r"total\s+(\d+); step halved to ([-+.\deE]+)", line)
-            if failed:
-                total = int(failed.group(1))
-                if cut is None and float(failed.group(2)) < resolution:
-                    cut = (accepted, total)
+    _, trials = trials_of(pathlib.Path(run) / "decompress.log")
+    total = trials[-1].total if trials else 0
+    accepted, cut = 0, None
+    for t in trials:
+        if t.accepted:
+            accepted += 1
+        elif t.halved_to < resolution:
+            cut = (accepted, t.total)
+            break
     cut = cut or (accepted, total)
     return jamming_fit(states), total, jamming_fit(states[: cut[0] + 1]), cut[1], states[cut[0]][1]
 

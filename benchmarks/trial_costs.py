@@ -20,14 +20,21 @@ import re
 import sys
 
 ACCEPTED = re.compile(r"^step\s+(\d+)\s+phi (\S+)\s+p (\S+).*evals\s+(\d+)\s+total\s+(\d+)")
-FAILED = re.compile(r"^\s+phi (\S+) (unjammed|not resolved \((\w+)[^)]*\))\s+evals\s+(\d+)")
+FAILED = re.compile(r"^\s+phi (\S+) (unjammed|not resolved \((\w+)[^)]*\))\s+evals\s+(\d+)"
+                    r"\s+total\s+(\d+); step halved to (\S+)")
 RESUMING = re.compile(r"^resuming .* after (\d+) trials")
 COMPRESS = re.compile(r"^compress .*evals\s+(\d+)")
 
+# One trial of a run: phi as logged, its evaluations, the run's total after it, and after a
+# failed trial the step it halved to (None after an accepted one).
+Trial = collections.namedtuple("Trial", "accepted evals kind phi total halved_to")
 
-def costs_of(log: pathlib.Path) -> dict:
+
+def trials_of(log: pathlib.Path):
+    """The frictional compression's evaluations and the trials of a run, in the order run;
+    a resumed run's repeated lines are counted once."""
     compression_evals = 0
-    trials = []  # (accepted, evals, kind, phi as logged) in the order run
+    trials = []
     for line in log.read_text().splitlines():
         if line.startswith("preparing "):
             # the run starts (again, if its folder lost its checkpoint or it was killed
@@ -40,17 +47,22 @@ def costs_of(log: pathlib.Path) -> dict:
             compression_evals += int(m.group(1))
         elif m := ACCEPTED.match(line):
             if int(m.group(1)) > 0:  # step 0 is the prepared state
-                trials.append((True, int(m.group(4)), "accepted", m.group(2)))
+                trials.append(Trial(True, int(m.group(4)), "accepted", m.group(2), int(m.group(5)), None))
         elif m := FAILED.match(line):
             kind = "unjammed" if m.group(2) == "unjammed" else m.group(3)
-            trials.append((False, int(m.group(4)), kind, m.group(1)))
-    kinds = collections.Counter(kind for _, _, kind, _ in trials)
+            trials.append(Trial(False, int(m.group(4)), kind, m.group(1), int(m.group(5)), float(m.group(6))))
+    return compression_evals, trials
+
+
+def costs_of(log: pathlib.Path) -> dict:
+    compression_evals, trials = trials_of(log)
+    kinds = collections.Counter(t.kind for t in trials)
     row = {"run": log.parent.name, "compression_evals": compression_evals,
            "accepted": kinds["accepted"],
-           "accepted_evals": sum(e for ok, e, _, _ in trials if ok),
-           "max_accepted_evals": max((e for ok, e, _, _ in trials if ok), default=0),
-           "failed": sum(1 for ok, _, _, _ in trials if not ok),
-           "failed_evals": sum(e for ok, e, _, _ in trials if not ok),
+           "accepted_evals": sum(t.evals for t in trials if t.accepted),
+           "max_accepted_evals": max((t.evals for t in trials if t.accepted), default=0),
+           "failed": sum(1 for t in trials if not t.accepted),
+           "failed_evals": sum(t.evals for t in trials if not t.accepted),
            "budget": kinds["budget_exhausted"], "stalled": kinds["stalled"],
            "unjammed": kinds["unjammed"],
            "other": sum(n for k, n in kinds.items()
@@ -59,7 +71,7 @@ def costs_of(log: pathlib.Path) -> dict:
            "failed_at_failed_phi": 0, "failed_at_failed_phi_evals": 0, "accepted_at_failed_phi": 0}
     streak = 0
     failed_phis = set()
-    for ok, evals, _, phi in trials:
+    for ok, evals, _, phi, _, _ in trials:
         if ok and streak > 0:
             row["accepted_after_failures"] += 1
             row["longest_failure_run_recovered"] = max(row["longest_failure_run_recovered"], streak)
@@ -74,9 +86,9 @@ def costs_of(log: pathlib.Path) -> dict:
     row["trailing_failures"] = streak
     # The jammed branch's end as the failures bracket it: the last accepted phi and the
     # highest phi below it where a trial failed.
-    accepted_phis = [float(phi) for ok, _, _, phi in trials if ok]
+    accepted_phis = [float(t.phi) for t in trials if t.accepted]
     last = accepted_phis[-1] if accepted_phis else float("nan")
-    below = [float(phi) for ok, _, _, phi in trials if not ok and float(phi) < last]
+    below = [float(t.phi) for t in trials if not t.accepted and float(t.phi) < last]
     row["last_accepted_phi"] = last
     row["failed_bracket"] = f"{last - max(below):.3g}" if below else ""
     spent = row["accepted_evals"] + row["failed_evals"]
