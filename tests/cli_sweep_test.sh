@@ -44,6 +44,16 @@ sys.exit(not (s['failed'] == ['2d-n32-mu0-frictional-static-seed1'] and s['unres
   && [ "$rc" -eq 1 ] && [ -f "$work/sw3/2d-n32-mu0-frictional-static-seed2/summary.json" ] && pass \
   || fail "a run that could not start: exit $rc, $(cat "$work/sw3/sweep.json")"
 
+# A sweep killed while its only run is in flight still has that time on record: sweep.json
+# is rewritten every --record-every seconds, not only as runs end.
+"$bin" sweep --mu 0.5 --seeds 1 --scenes 2d-n256 --jobs 1 --record-every 0.2 --out "$work/sw4" --quiet &
+sweep_pid=$!
+sleep 2
+{ kill -9 "$sweep_pid"; wait "$sweep_pid"; } 2>/dev/null
+python3 -c "import json,sys; s=json.load(open('$work/sw4/sweep.json'))['sessions'][0]
+sys.exit(not (s['ran'] == 0 and s['wall_seconds'] >= 1.3))" \
+  && pass || fail "killed sweep: in-flight time not on record: $(cat "$work/sw4/sweep.json")"
+
 # Finished runs are skipped; the task list holds only the runs still to do, and running a
 # task line (as GNU parallel or a Slurm array would) finishes that run.
 before=$(stat -c %Y "$work"/sweep/2d-n32-mu0-frictional-static-seed1/summary.json)
@@ -59,7 +69,7 @@ while read -r line; do eval "$line" >/dev/null 2>&1; done <"$work/tasks.txt"
 eval "$(head -1 "$work/tasks.txt")" 2>/dev/null && pass || fail "a finished task line run again failed"
 
 # Bad plans are refused before anything runs.
-for bad in "--mu -1" "--scenes 4d-n32" "--seeds 0" "--history reset=0" "--prep warm"; do
+for bad in "--mu -1" "--scenes 4d-n32" "--seeds 0" "--history reset=0" "--prep warm" "--record-every 0" "--record-every nan"; do
   # shellcheck disable=SC2086
   "$bin" sweep $bad --out "$work/bad" --quiet 2>/dev/null
   rc=$?

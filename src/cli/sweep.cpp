@@ -1,6 +1,7 @@
 // loosepack sweep: decompressions over mu x seeds x scenes x preparations x histories, in
 // parallel processes, resumable; or their task list for GNU parallel or a Slurm array.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -34,6 +35,7 @@ struct SweepArgs {
   std::vector<std::string> preps{"frictional"};
   std::vector<std::string> histories{"static"};
   int jobs = 0;
+  double record_every = 60.0;  // seconds between rewrites of sweep.json while runs are in flight
   std::string out = "runs/sweep";
   std::string tasks_file;
   bool quiet = false;
@@ -84,6 +86,8 @@ int run_sweep(const SweepArgs& a) {
     }
     return 0;
   }
+  if (!(a.record_every > 0.0 && std::isfinite(a.record_every)))
+    throw InputError(fmt::format("--record-every must be a positive number of seconds, got {}", a.record_every));
   ensure_writable_folder(a.out);
   const int jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
   std::vector<sweep::Job> pending;
@@ -105,8 +109,9 @@ int run_sweep(const SweepArgs& a) {
   // Runs that ended without a converged result (exit 1 with a summary: a result all the
   // same, e.g. a frictional collapse not bracketed), and runs that left no summary.
   std::vector<std::string> unresolved, failed;
-  // One record per session, rewritten after every run, so that a killed sweep's time is
-  // kept up to its last finished run; a resumed sweep's time is the sum over sessions.
+  // One record per session, rewritten after every run and every record_every seconds, so
+  // that a killed sweep's time is kept to within that period, runs in flight included; a
+  // resumed sweep's time is the sum over sessions.
   const fs::path record = fs::path(a.out) / "sweep.json";
   nlohmann::json j = fs::exists(record) ? read_json_file(record) : nlohmann::json::object();
   const std::size_t session = j.contains("sessions") ? j["sessions"].size() : 0;
@@ -137,7 +142,7 @@ int run_sweep(const SweepArgs& a) {
       (sweep::finished(task) ? unresolved : failed).push_back(task.name);
     write_record(false);
     if (!a.quiet) fmt::print(stderr, "[{}/{}] {}\n", done, pending.size(), result_line(task, r));
-  });
+  }, [&]() { write_record(false); }, a.record_every);
   const double wall = write_record(true);
   if (!a.quiet)
     fmt::print(stderr, "sweep: {} runs in {:.0f} s ({} did not converge, {} failed)\n", pending.size(),
@@ -161,6 +166,9 @@ Command add_sweep(CLI::App& app) {
   sub->add_option("--out", a.out, "Folder of the run folders")->capture_default_str();
   sub->add_option("--tasks", a.tasks_file,
                   "Write the unfinished runs as command lines to this file ('-': stdout) and stop");
+  sub->add_option("--record-every", a.record_every,
+                  "Seconds between rewrites of sweep.json (its time record) while runs are in flight")
+      ->capture_default_str();
   sub->add_flag("--quiet", a.quiet, "No line per run");
   return {sub, [args]() { return run_sweep(*args); }};
 }

@@ -47,20 +47,31 @@ pid_t start(const Job& job) {
 }  // namespace
 
 void run_jobs(const std::vector<Job>& jobs, int parallel,
-              const std::function<void(const JobResult&)>& on_done) {
+              const std::function<void(const JobResult&)>& on_done,
+              const std::function<void()>& on_tick, double tick_seconds) {
   if (parallel < 1) parallel = 1;
   std::map<pid_t, std::pair<std::size_t, Clock::time_point>> running;
   std::size_t next = 0;
+  auto last_tick = Clock::now();
   while (next < jobs.size() || !running.empty()) {
     while (next < jobs.size() && static_cast<int>(running.size()) < parallel) {
       running[start(jobs[next])] = {next, Clock::now()};
       ++next;
     }
     int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
+    // Polled rather than blocking, so that the ticks come while every child runs for hours.
+    const pid_t pid = waitpid(-1, &status, on_tick ? WNOHANG : 0);
     if (pid < 0) {
       if (errno == EINTR) continue;
       throw std::runtime_error("waitpid failed while the sweep ran");
+    }
+    if (pid == 0) {
+      if (std::chrono::duration<double>(Clock::now() - last_tick).count() >= tick_seconds) {
+        last_tick = Clock::now();
+        on_tick();
+      }
+      usleep(20'000);
+      continue;
     }
     const auto it = running.find(pid);
     if (it == running.end()) continue;

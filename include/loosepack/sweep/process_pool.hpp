@@ -20,8 +20,10 @@ struct JobResult {
   double seconds = 0.0;
 };
 
-// Returns when every job has ended, calling on_done as each one does.
+// Returns when every job has ended, calling on_done as each one does, and on_tick (if set)
+// every tick_seconds in between, so that a caller can keep a record of a long run current.
 void run_jobs(const std::vector<Job>& jobs, int parallel,
-              const std::function<void(const JobResult&)>& on_done);
+              const std::function<void(const JobResult&)>& on_done,
+              const std::function<void()>& on_tick = {}, double tick_seconds = 60.0);
 
 }  // namespace loosepack::sweep
