@@ -187,4 +187,34 @@ TEST_CASE("a step grows at most twofold over the one accepted and a failed one i
   CHECK(after_accepted > 0);
 }
 
+TEST_CASE("the frictional preparation relaxes its last state with several trial budgets",
+          "[friction][protocol]") {
+  // The evaluations the relaxation at phi_init needs, measured with an ample budget; the
+  // intermediate relaxations keep their own budget (prep_max_evals) throughout.
+  // (2D, mu = 0.01, seed 1: about 3e4 evaluations at phi_init against 2e2 for the start.)
+  auto config = small_config<2>(0.01, 1);
+  config.prep = "frictional";
+  long needed = 0, start = -1;  // evaluations of the last step and of the relaxed start
+  const CompressionCallback last_step = [&](const PackingMeasures&, long evals, long total) {
+    if (start < 0) start = total - evals;
+    needed = evals;
+  };
+  config.minimiser.max_force_evals = 10'000'000;
+  const auto ample = prepare_decompression<2>(config, last_step);
+  // The start (loose, relaxed without friction) takes a trial's budget as well: it must not
+  // be cut by the smaller budgets below.
+  REQUIRE(needed / prep_final_budget_factor > start);
+  // A trial budget of half that is enough for the preparation: same state, same count.
+  config.minimiser.max_force_evals = needed / 2;
+  long with_half = 0;
+  const auto halved = prepare_decompression<2>(
+      config, [&](const PackingMeasures&, long evals, long) { with_half = evals; });
+  CHECK(with_half == needed);
+  CHECK(halved.jammed.positions == ample.jammed.positions);
+  // Below a prep_final_budget_factor-th of it the preparation fails with a clear message.
+  config.minimiser.max_force_evals = needed / prep_final_budget_factor - 1;
+  CHECK_THROWS_WITH(prepare_decompression<2>(config),
+                    Catch::Contains("the preparation at phi = ") && Catch::Contains("did not converge"));
+}
+
 }  // namespace loosepack

@@ -135,7 +135,10 @@ namespace {
 // committed. The intermediate relaxations get at most prep_max_evals evaluations each: a
 // compression at a finite rate, since near the frictional jamming point FIRE needs
 // 1e5-1e6 evaluations per step to balance to 1e-9 and those states are a path, not a
-// result. The state at phi_init is relaxed to the full tolerance.
+// result. The state at phi_init is relaxed to the full tolerance, with
+// prep_final_budget_factor times a trial's budget: it is relaxed once per run, and at small
+// mu it needs more than a trial's budget (3D N = 1024, mu = 0.01, seed 1: 1.12e6
+// evaluations; 3D N = 64, mu = 0.01: 3e4 to 1.9e6 over three seeds).
 template <int D>
 Relaxation<D> compress_with_friction(const DecompressionConfig& config, Packing<D> start,
                                      long& force_evals, double& seconds,
@@ -148,6 +151,8 @@ Relaxation<D> compress_with_friction(const DecompressionConfig& config, Packing<
   DecompressionConfig intermediate = config;
   intermediate.minimiser.max_force_evals = config.prep_max_evals;
   intermediate.minimiser.stall_window = std::min(config.minimiser.stall_window, config.prep_max_evals);
+  DecompressionConfig final_relaxation = config;
+  final_relaxation.minimiser.max_force_evals = prep_final_budget_factor * config.minimiser.max_force_evals;
   for (bool last = false; !last;) {
     Packing<D> trial = r.packing;
     double phi = packing_fraction(trial) + config.prep_step;
@@ -155,7 +160,7 @@ Relaxation<D> compress_with_friction(const DecompressionConfig& config, Packing<
     last = phi > config.phi_init - 0.5 * config.prep_step;
     if (last) phi = config.phi_init;
     scale_to_packing_fraction(trial, phi);
-    Relaxation<D> next = relax(std::move(trial), last ? config : intermediate, true);
+    Relaxation<D> next = relax(std::move(trial), last ? final_relaxation : intermediate, true);
     force_evals += next.summary.force_evals;
     seconds += next.seconds;
     if (next.summary.termination == minimise::Termination::Diverged)

@@ -25,6 +25,8 @@ inline double default_phi_init(int dim) { return dim == 2 ? 0.86 : 0.65; }
 inline constexpr double frictional_resolution = 1e-5;
 inline constexpr long frictional_max_force_evals = 500'000;
 inline constexpr long frictional_stall_window = 50'000;
+// The budget of the frictional preparation's relaxation at phi_init, in trial budgets.
+inline constexpr long prep_final_budget_factor = 8;
 
 struct DecompressionConfig {
   int dim = 3;
