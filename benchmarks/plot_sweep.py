@@ -152,8 +152,9 @@ def draw_fit(ax, laws, key, name, points):
         return
     a, c = float(law["exponent"]), float(law["prefactor"])
     lo, hi = min(xs), max(xs)
-    ax.loglog([lo, hi], [c * lo ** a, c * hi ** a], "k:", lw=1,
-              label=f"fit {name}: {a:.2f} ± {float(law['exponent_err']):.2f}")
+    err = float(law["exponent_err"])
+    error = f" ± {err:.2f}" if math.isfinite(err) else " (2 points)"
+    ax.loglog([lo, hi], [c * lo ** a, c * hi ** a], "k:", lw=1, label=f"fit {name}: {a:.2f}{error}")
 
 
 def power_laws(out, points, law_rows):

@@ -47,7 +47,7 @@ TEST_CASE("mean and standard error over seeds", "[sweep]") {
   const auto m = mean_sem({1.0, 2.0, 3.0, 4.0});
   CHECK(m.mean == Approx(2.5));
   CHECK(m.sem == Approx(std::sqrt(5.0 / 3.0 / 4.0)));
-  CHECK(mean_sem({7.0}).sem == 0.0);
+  CHECK(std::isnan(mean_sem({7.0}).sem));  // one seed: no spread, not a zero error
 }
 
 TEST_CASE("runs are grouped by setting over seeds, with the last jammed state beside phi_c", "[sweep]") {
@@ -131,6 +131,13 @@ TEST_CASE("power laws in mu recover the exponents of exact data", "[sweep]") {
   CHECK(inf->points == 3);
   CHECK(inf->exponent == Approx(1.5).epsilon(1e-9));
   CHECK(inf->prefactor == Approx(0.3).epsilon(1e-9));
+  CHECK(inf->exponent_err == Approx(0.0).margin(1e-9));  // exact data: zero residual
+  // Two points fix a line but not its error.
+  const auto two = power_laws(synthetic_groups(), PowerLawRanges{0.1, 0.5});
+  const auto inf2 = std::find_if(two.begin(), two.end(), [](const auto& l) { return l.name == "dphi_cinf_vs_dz_cinf"; });
+  REQUIRE(inf2 != two.end());
+  CHECK(inf2->points == 2);
+  CHECK(std::isnan(inf2->exponent_err));
 }
 
 TEST_CASE("the scaling collapse recovers p ~ dphi and z - z_c ~ dphi^1/2", "[sweep]") {

@@ -123,6 +123,12 @@ RunRecord read_run(const fs::path& folder) {
 
 std::string fixed(double v, int digits) { return fmt::format("{:.{}f}", v, digits); }
 
+// "mean ± sem", or "mean (1 run)" where there is no spread to give.
+std::string plus_minus(const MeanSem& m, int digits) {
+  return std::isnan(m.sem) ? fmt::format("{} (1 run)", fixed(m.mean, digits))
+                           : fmt::format("{} ± {}", fixed(m.mean, digits), fixed(m.sem, digits));
+}
+
 }  // namespace
 
 std::vector<RunRecord> read_runs(const std::vector<fs::path>& roots, int* unfinished) {
@@ -148,6 +154,7 @@ MeanSem mean_sem(const std::vector<double>& values) {
   if (values.empty()) return m;
   const double n = static_cast<double>(values.size());
   m.mean = std::accumulate(values.begin(), values.end(), 0.0) / n;
+  m.sem = std::numeric_limits<double>::quiet_NaN();
   if (values.size() > 1) {
     double ss = 0.0;
     for (double v : values) ss += (v - m.mean) * (v - m.mean);
@@ -213,7 +220,8 @@ void add_law(std::vector<PowerLaw>& laws, const GroupStats& ref, std::string nam
   if (law.points >= 2) {
     const LineFit f = fit_line(lx, ly);
     law.exponent = f.slope;
-    law.exponent_err = f.slope_err;
+    // A line through two points has no residual to estimate its error from.
+    law.exponent_err = law.points > 2 ? f.slope_err : std::numeric_limits<double>::quiet_NaN();
     law.prefactor = std::exp(f.at(0.0));
   }
   laws.push_back(law);
@@ -318,13 +326,11 @@ std::string write_aggregate(const std::vector<RunRecord>& runs, const PowerLawRa
                        g.sliding_fraction.sem, g.mean_zeta.mean, g.mean_zeta.sem, g.phi_last.mean,
                        g.phi_last.sem, g.pressure_last.mean, g.pressure_last.sem, g.z_last.mean,
                        g.z_last.sem);
-    md += fmt::format("| {} | {} | {} | {} | {:g} | {} | {} | {}/{} | {}/{} | {} ± {} | {} ± {} | {} ± {} | {} ± {} | {:.1e} | {} ± {} |\n",
+    md += fmt::format("| {} | {} | {} | {} | {:g} | {} | {} | {}/{} | {}/{} | {} | {} | {} | {} | {:.1e} | {} |\n",
                       k.dim, k.n, k.prep, k.history, k.mu, g.runs, g.converged, g.isostatic, g.runs,
-                      g.only_local_floppy, g.local_floppy_known,
-                      fixed(g.phi_c.mean, 4), fixed(g.phi_c.sem, 4), fixed(g.z_c.mean, 3), fixed(g.z_c.sem, 3),
-                      fixed(g.sliding_fraction.mean, 3), fixed(g.sliding_fraction.sem, 3),
-                      fixed(g.phi_last.mean, 4), fixed(g.phi_last.sem, 4), g.pressure_last.mean,
-                      fixed(g.z_last.mean, 3), fixed(g.z_last.sem, 3));
+                      g.only_local_floppy, g.local_floppy_known, plus_minus(g.phi_c, 4),
+                      plus_minus(g.z_c, 3), plus_minus(g.sliding_fraction, 3), plus_minus(g.phi_last, 4),
+                      g.pressure_last.mean, plus_minus(g.z_last, 3));
   }
   write_file_atomically(out / "jamming_points.csv", csv);
   write_file_atomically(out / "jamming_points.md", md);
@@ -335,9 +341,12 @@ std::string write_aggregate(const std::vector<RunRecord>& runs, const PowerLawRa
     laws_csv += fmt::format("{},{},{},{},{},{},{},{},{},\"{}\"\n", l.dim, l.n, l.prep, l.history, l.name,
                             l.exponent, l.exponent_err, l.prefactor, l.points, l.range);
     laws_md += l.points >= 2
-                   ? fmt::format("| {} | {} | {} | {} | {} | {} ± {} | {} | {} |\n", l.dim, l.n, l.prep,
-                                 l.history, l.name, fixed(l.exponent, 3), fixed(l.exponent_err, 3), l.points,
-                                 l.range)
+                   ? fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", l.dim, l.n, l.prep,
+                                 l.history, l.name,
+                                 std::isnan(l.exponent_err)
+                                     ? fixed(l.exponent, 3) + " (no error from 2 points)"
+                                     : fixed(l.exponent, 3) + " ± " + fixed(l.exponent_err, 3),
+                                 l.points, l.range)
                    : fmt::format("| {} | {} | {} | {} | {} | - | {} | {} |\n", l.dim, l.n, l.prep, l.history,
                                  l.name, l.points, l.range);
   }

@@ -58,7 +58,8 @@ struct GroupKey {
 };
 
 struct MeanSem {
-  double mean = 0.0, sem = 0.0;  // sem: standard deviation / sqrt(count), 0 for one value
+  // sem: standard deviation / sqrt(count); NaN for one value, which has no spread to measure
+  double mean = 0.0, sem = 0.0;
 };
 MeanSem mean_sem(const std::vector<double>& values);
 
@@ -76,7 +77,7 @@ std::vector<GroupStats> group_stats(const std::vector<RunRecord>& runs);
 struct PowerLaw {
   int dim = 0, n = 0;
   std::string prep, history, name;
-  double exponent = 0.0, exponent_err = 0.0, prefactor = 0.0;
+  double exponent = 0.0, exponent_err = 0.0, prefactor = 0.0;  // exponent_err NaN for 2 points
   int points = 0;
   std::string range;  // which mu entered
 };
