@@ -31,6 +31,11 @@ from matplotlib.ticker import FuncFormatter, LogLocator, MaxNLocator, NullFormat
 from plot_common import rows, save  # noqa: E402  (beside this script)
 
 
+def errors(group, column):
+    """Error bars of a column; a row of one run has none (nan), drawn as no bar."""
+    return [e if math.isfinite(e) else 0.0 for e in (float(r[column]) for r in group)]
+
+
 def rows_if_present(path):
     return rows(path) if os.path.exists(path) else []
 
@@ -71,9 +76,9 @@ def jamming_points(out, points):
             mus = [float(r["mu"]) for r in g]
             xs, zero_at = mu_axis(mus)
             label = f"{prep}, {history}"
-            ax_phi.errorbar(xs, [float(r["phi_c"]) for r in g], yerr=[float(r["phi_c_sem"]) for r in g],
+            ax_phi.errorbar(xs, [float(r["phi_c"]) for r in g], yerr=errors(g, "phi_c_sem"),
                             marker="o", capsize=3, label=label)
-            ax_z.errorbar(xs, [float(r["z_c"]) for r in g], yerr=[float(r["z_c_sem"]) for r in g],
+            ax_z.errorbar(xs, [float(r["z_c"]) for r in g], yerr=errors(g, "z_c_sem"),
                           marker="o", capsize=3, label=label)
         all_mus = sorted({float(r["mu"]) for r in sel})
         _, zero_at = mu_axis(all_mus)
@@ -254,7 +259,7 @@ def sliding_fraction(out, points):
     for (dim, prep), g in sorted(groups.items()):
         g.sort(key=lambda r: float(r["mu"]))
         ax.errorbar([float(r["mu"]) for r in g], [float(r["sliding_fraction"]) for r in g],
-                    yerr=[float(r["sliding_fraction_sem"]) for r in g], marker="o", capsize=3,
+                    yerr=errors(g, "sliding_fraction_sem"), marker="o", capsize=3,
                     label=f"{dim}D, {prep}")
     ax.set_xscale("log")
     ax.set_xlabel("mu")
