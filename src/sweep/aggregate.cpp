@@ -129,6 +129,13 @@ std::string plus_minus(const MeanSem& m, int digits) {
                            : fmt::format("{} ± {}", fixed(m.mean, digits), fixed(m.sem, digits));
 }
 
+// The exponent cell of a power law: none below 2 points, no error at exactly 2.
+std::string exponent_text(const PowerLaw& l) {
+  if (l.points < 2) return "-";
+  if (std::isnan(l.exponent_err)) return fixed(l.exponent, 3) + " (no error from 2 points)";
+  return fixed(l.exponent, 3) + " ± " + fixed(l.exponent_err, 3);
+}
+
 }  // namespace
 
 std::vector<RunRecord> read_runs(const std::vector<fs::path>& roots, int* unfinished) {
@@ -340,15 +347,8 @@ std::string write_aggregate(const std::vector<RunRecord>& runs, const PowerLawRa
   for (const auto& l : laws) {
     laws_csv += fmt::format("{},{},{},{},{},{},{},{},{},\"{}\"\n", l.dim, l.n, l.prep, l.history, l.name,
                             l.exponent, l.exponent_err, l.prefactor, l.points, l.range);
-    laws_md += l.points >= 2
-                   ? fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", l.dim, l.n, l.prep,
-                                 l.history, l.name,
-                                 std::isnan(l.exponent_err)
-                                     ? fixed(l.exponent, 3) + " (no error from 2 points)"
-                                     : fixed(l.exponent, 3) + " ± " + fixed(l.exponent_err, 3),
-                                 l.points, l.range)
-                   : fmt::format("| {} | {} | {} | {} | {} | - | {} | {} |\n", l.dim, l.n, l.prep, l.history,
-                                 l.name, l.points, l.range);
+    laws_md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", l.dim, l.n, l.prep, l.history,
+                           l.name, exponent_text(l), l.points, l.range);
   }
   write_file_atomically(out / "power_laws.csv", laws_csv);
 
