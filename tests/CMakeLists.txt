@@ -28,18 +28,20 @@ target_link_libraries(loosepack_tests PRIVATE loosepack_core Catch2::Catch2)
 target_compile_definitions(loosepack_tests PRIVATE LOOSEPACK_SCENES_DIR="${PROJECT_SOURCE_DIR}/data/scenes"
   LOOSEPACK_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 catch_discover_tests(loosepack_tests TEST_SPEC "~[validation]" PROPERTIES LABELS fast)
+# COST: on a fresh build (no timings yet) ctest starts the longest tests first, so that none
+# of them is left running alone at the end.
 catch_discover_tests(loosepack_tests TEST_SPEC "[validation]" TEST_PREFIX "validation: "
-                     PROPERTIES LABELS validation TIMEOUT 1800)
+                     PROPERTIES LABELS validation TIMEOUT 1800 COST 1000)
 
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:loosepack>
          ${PROJECT_SOURCE_DIR}/data/scenes)
 set_tests_properties(cli PROPERTIES LABELS fast TIMEOUT 600)
 
 add_test(NAME cli_friction COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_friction_test.sh $<TARGET_FILE:loosepack>)
-set_tests_properties(cli_friction PROPERTIES LABELS fast TIMEOUT 600)
+set_tests_properties(cli_friction PROPERTIES LABELS fast TIMEOUT 600 COST 100)
 
 add_test(NAME cli_bench COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bench_test.sh $<TARGET_FILE:loosepack>)
-set_tests_properties(cli_bench PROPERTIES LABELS fast TIMEOUT 600)
+set_tests_properties(cli_bench PROPERTIES LABELS fast TIMEOUT 600 COST 100)
 
 add_test(NAME cli_bench_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bench_resume_test.sh $<TARGET_FILE:loosepack>)
 set_tests_properties(cli_bench_resume PROPERTIES LABELS fast TIMEOUT 300)
@@ -48,7 +50,7 @@ add_test(NAME cli_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input_te
 set_tests_properties(cli_bad_input PROPERTIES LABELS fast TIMEOUT 300)
 
 add_test(NAME cli_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_test.sh $<TARGET_FILE:loosepack>)
-set_tests_properties(cli_resume PROPERTIES LABELS fast TIMEOUT 300)
+set_tests_properties(cli_resume PROPERTIES LABELS fast TIMEOUT 300 COST 100)
 
 add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_test.sh $<TARGET_FILE:loosepack>)
-set_tests_properties(cli_sweep PROPERTIES LABELS fast TIMEOUT 600)
+set_tests_properties(cli_sweep PROPERTIES LABELS fast TIMEOUT 600 COST 100)

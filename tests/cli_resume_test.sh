@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Lossless resume and reproducibility of `loosepack decompress` (2D, N = 512):
+# Lossless resume and reproducibility of `loosepack decompress` (2D, N = 512, or
+# LOOSEPACK_RESUME_N: the sanitized build runs N = 256, as slow there as 512 is here):
 # - the same command twice gives the same files, byte for byte apart from the timing
 #   fields (same_outputs in cli_common.sh names them: trace.csv `seconds`, summary.json
 #   `wall_seconds` and `rigidity.seconds`, checkpoint.json `wall_seconds` and row `seconds`);
@@ -17,7 +18,8 @@ export OPENBLAS_NUM_THREADS=1
 check() { if eval "$1"; then pass; else fail "$2"; fi; }
 # N = 512: about 0.1 s per accepted step, so that the kills land where they are aimed even on
 # a loaded machine (at N = 64 a step took 10 ms and the run could end before the kill).
-run=(decompress --dim 2 --n 512 --seed 3 --quiet)
+# At N = 512 a run takes long enough for the kills to land where aimed on a loaded machine.
+run=(decompress --dim 2 --n "${LOOSEPACK_RESUME_N:-512}" --seed 3 --quiet)
 
 "$bin" "${run[@]}" --out "$work/a" >/dev/null
 check '[ $? -eq 0 ]' "reference run failed"

@@ -188,6 +188,10 @@ TEMPLATE_TEST_CASE_SIG("a frictional jammed packing: constraints, rank and zero 
   config.mu = 0.5;
   config.seed = D == 2 ? 1 : 2;
   config.phi_init = default_phi_init(D);
+  // The frictional defaults of `loosepack decompress`.
+  config.resolution = frictional_resolution;
+  config.minimiser.max_force_evals = frictional_max_force_evals;
+  config.minimiser.stall_window = frictional_stall_window;
   auto progress = prepare_decompression<D>(config);
   continue_decompression<D>(config, progress, {});
   const ContactNetwork<D> net = frictional_network(progress.jammed);
