@@ -11,6 +11,8 @@ before (from an earlier state), failed or accepted. These say what a cheaper rul
 failing trial (a smaller budget, fewer retries, no retry of a failed phi) would have
 changed. failed_bracket is the width of [highest failed phi below the last accepted one,
 the last accepted one]: how closely the failures bracket the end of the jammed branch.
+failed_after_accepted counts the failed trials that came right after an accepted one (their
+step grown from it, up to twice the accepted step): what a slower step growth could save.
 """
 import argparse
 import collections
@@ -68,10 +70,14 @@ def costs_of(log: pathlib.Path) -> dict:
            "other": sum(n for k, n in kinds.items()
                         if k not in ("accepted", "budget_exhausted", "stalled", "unjammed")),
            "accepted_after_failures": 0, "longest_failure_run_recovered": 0,
-           "failed_at_failed_phi": 0, "failed_at_failed_phi_evals": 0, "accepted_at_failed_phi": 0}
+           "failed_at_failed_phi": 0, "failed_at_failed_phi_evals": 0, "accepted_at_failed_phi": 0,
+           "failed_after_accepted": 0, "failed_after_accepted_evals": 0}
     streak = 0
     failed_phis = set()
-    for ok, evals, _, phi, _, _ in trials:
+    for k, (ok, evals, _, phi, _, _) in enumerate(trials):
+        if not ok and k > 0 and trials[k - 1].accepted:
+            row["failed_after_accepted"] += 1
+            row["failed_after_accepted_evals"] += evals
         if ok and streak > 0:
             row["accepted_after_failures"] += 1
             row["longest_failure_run_recovered"] = max(row["longest_failure_run_recovered"], streak)
