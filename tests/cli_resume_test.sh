@@ -18,7 +18,6 @@ export OPENBLAS_NUM_THREADS=1
 check() { if eval "$1"; then pass; else fail "$2"; fi; }
 # N = 512: about 0.1 s per accepted step, so that the kills land where they are aimed even on
 # a loaded machine (at N = 64 a step took 10 ms and the run could end before the kill).
-# At N = 512 a run takes long enough for the kills to land where aimed on a loaded machine.
 run=(decompress --dim 2 --n "${LOOSEPACK_RESUME_N:-512}" --seed 3 --quiet)
 
 "$bin" "${run[@]}" --out "$work/a" >/dev/null
