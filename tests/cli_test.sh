@@ -34,6 +34,11 @@ grep -q '"termination": "converged"' "$work/report.json" && pass || fail "minimi
 expect 0 "" -- export "$work/relaxed.json" --xyz "$work/relaxed.xyz"
 [ "$(head -n1 "$work/relaxed.xyz")" = "1024" ] && pass || fail "xyz first line is not N"
 expect 1 "did not converge" -- minimise "$scenes/s3d_065.json" --out "$work/b.json" --max-evals 10
+# Damped dynamics finishes a state FIRE left part-relaxed (residual ~3e-4).
+expect 1 "did not converge" -- minimise "$scenes/s2d_086.json" --out "$work/part.json" --max-evals 3000
+expect 0 "" -- minimise "$work/part.json" --minimiser damped --out "$work/finished.json" --report "$work/damped.json" --quiet
+grep -q '"minimiser": "damped"' "$work/damped.json" && grep -q '"converged": true' "$work/damped.json" &&
+  pass || fail "damped dynamics did not finish a part-relaxed state"
 
 # A small decompression: outputs, exact trace header, bad --out reuse.
 run="$work/run2d"

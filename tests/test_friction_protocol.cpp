@@ -195,9 +195,9 @@ TEST_CASE("the frictional preparation relaxes its last state with several trial 
   auto config = small_config<2>(0.01, 1);
   config.prep = "frictional";
   long needed = 0, start = -1;  // evaluations of the last step and of the relaxed start
-  const CompressionCallback last_step = [&](const PackingMeasures&, long evals, long total) {
-    if (start < 0) start = total - evals;
-    needed = evals;
+  const CompressionCallback last_step = [&](const PackingMeasures&, const minimise::Summary& s, long total) {
+    if (start < 0) start = total - s.force_evals;
+    needed = s.force_evals;
   };
   config.minimiser.max_force_evals = 10'000'000;
   const auto ample = prepare_decompression<2>(config, last_step);
@@ -208,13 +208,79 @@ TEST_CASE("the frictional preparation relaxes its last state with several trial 
   config.minimiser.max_force_evals = needed / 2;
   long with_half = 0;
   const auto halved = prepare_decompression<2>(
-      config, [&](const PackingMeasures&, long evals, long) { with_half = evals; });
+      config, [&](const PackingMeasures&, const minimise::Summary& s, long) { with_half = s.force_evals; });
   CHECK(with_half == needed);
   CHECK(halved.jammed.positions == ample.jammed.positions);
   // Below a prep_final_budget_factor-th of it the preparation fails with a clear message.
   config.minimiser.max_force_evals = needed / prep_final_budget_factor - 1;
   CHECK_THROWS_WITH(prepare_decompression<2>(config),
                     Catch::Contains("the preparation at phi = ") && Catch::Contains("did not converge"));
+}
+
+}  // namespace loosepack
+
+namespace loosepack {
+
+namespace {
+
+// The preparation's last relaxation, as the compression callback reports it.
+template <int D>
+std::pair<DecompressionProgress<D>, minimise::Summary> prepare_and_report(const DecompressionConfig& c) {
+  minimise::Summary last;
+  auto progress = prepare_decompression<D>(
+      c, [&](const PackingMeasures&, const minimise::Summary& s, long) { last = s; });
+  return {std::move(progress), last};
+}
+
+}  // namespace
+
+TEST_CASE("where FIRE stalls in the last relaxation of the frictional preparation, damped dynamics "
+          "converges it", "[friction][protocol]") {
+  auto config = small_config<2>(0.01, 1);
+  config.prep = "frictional";
+  // FIRE stalls at its second uphill step in a row: an early stall, forced.
+  config.minimiser.fire_n_negative_max = 1;
+  const auto [progress, last] = prepare_and_report<2>(config);
+  INFO(last.brief_report());
+  CHECK(last.stalled_method == minimise::Method::Fire);
+  CHECK(last.stalled_evals > 0);
+  CHECK(last.method == minimise::Method::Damped);
+  REQUIRE(last.converged());
+  CHECK(last.force_evals > last.stalled_evals);
+  CHECK(last.force_evals <= prep_final_budget_factor * config.minimiser.max_force_evals);
+  CHECK(progress.trace.front().force_evals == last.force_evals);
+  check_frictional_state(progress.jammed, config.minimiser);
+}
+
+TEST_CASE("a preparation whose last relaxation converges with FIRE does not use damped dynamics",
+          "[friction][protocol]") {
+  auto config = small_config<2>(0.01, 1);
+  config.prep = "frictional";
+  const auto [progress, last] = prepare_and_report<2>(config);
+  REQUIRE(last.converged());
+  CHECK(last.method == minimise::Method::Fire);
+  CHECK(last.stalled_evals == 0);
+}
+
+TEST_CASE("2D N = 1024, mu = 0.01, seed 1: FIRE stalls in the preparation, damped dynamics finishes it",
+          "[friction][protocol][validation]") {
+  // The defaults of `loosepack decompress --dim 2 --mu 0.01 --prep frictional`. With FIRE
+  // alone this preparation fails (stalled after 208,334 evaluations at residual 5.5e-6).
+  DecompressionConfig config;
+  config.dim = 2;
+  config.n = 1024;
+  config.mu = 0.01;
+  config.seed = 1;
+  config.phi_init = default_phi_init(2);
+  config.prep = "frictional";
+  config.resolution = frictional_resolution;
+  config.minimiser.max_force_evals = frictional_max_force_evals;
+  config.minimiser.stall_window = frictional_stall_window;
+  const auto [progress, last] = prepare_and_report<2>(config);
+  INFO(last.brief_report());
+  CHECK(last.stalled_evals > 0);
+  REQUIRE(last.converged());
+  check_frictional_state(progress.jammed, config.minimiser);
 }
 
 }  // namespace loosepack

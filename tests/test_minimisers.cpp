@@ -26,6 +26,7 @@ double max_block(const Eigen::VectorXd& v, Eigen::Index block) {
 // E = (x - x*)^T A (x - x*) / 2 with A = Q^T diag(k) Q, k log-spaced over [1, 100] and Q a
 // fixed random rotation: condition number 100, coordinates coupled. Blocks of 2.
 struct Quadratic {
+  static constexpr double k_min = 1.0, k_max = 100.0;  // stiffness range, for damped dynamics
   Eigen::MatrixXd a;
   Eigen::VectorXd x_star;
   long evals = 0;
@@ -62,6 +63,7 @@ struct Quadratic {
 // The quadratic with energy and forces scaled by 1e-6 and a force scale to match: the
 // converged forces (1e-15) lie far below NLopt's fixed gradient tolerance of 1e-8.
 struct TinyQuadratic : Quadratic {
+  static constexpr double k_min = 1e-6, k_max = 1e-4;
   double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& f) {
     const double e = Quadratic::evaluate(x, f);
     f *= 1e-6;
@@ -72,6 +74,7 @@ struct TinyQuadratic : Quadratic {
 
 // 2D Rosenbrock, minimum at (1, 1). Blocks of 1.
 struct Rosenbrock {
+  static constexpr double k_min = 0.4, k_max = 1002.0;  // Hessian at the minimum
   long evals = 0;
 
   Eigen::VectorXd start() const { return Eigen::Vector2d(-1.2, 1.0); }
@@ -123,7 +126,19 @@ struct Throwing : Rosenbrock {
 static_assert(lm::Problem<Quadratic> && lm::Problem<TinyQuadratic> && lm::Problem<Rosenbrock> && lm::Problem<Poisoned> &&
               lm::Problem<Uphill> && lm::Problem<Throwing>);
 
-const lm::Method all_methods[] = {lm::Method::Fire, lm::Method::Cg, lm::Method::Lbfgs};
+const lm::Method all_methods[] = {lm::Method::Fire, lm::Method::Cg, lm::Method::Lbfgs, lm::Method::Damped};
+
+// Damped dynamics has a fixed time step and damping, set for packings with k_n = 1; on a toy
+// problem they follow its stiffness: dt below the stability limit 2 / sqrt(k_max), and
+// critical damping of the softest direction.
+template <class Prob>
+lm::Options options_for(lm::Method m, lm::Options o = {}) {
+  if (m == lm::Method::Damped) {
+    o.damped_dt = 1.0 / std::sqrt(Prob::k_max);
+    o.damped_gamma = 2.0 * std::sqrt(Prob::k_min);
+  }
+  return o;
+}
 
 std::string name(lm::Method m) { return std::string(lm::to_string(m)); }
 
@@ -158,7 +173,7 @@ TEST_CASE("every minimiser converges on an anisotropic quadratic", "[minimise]")
   const lm::Method m = GENERATE(from_range(std::begin(all_methods), std::end(all_methods)));
   INFO(name(m));
   Quadratic p;
-  const lm::Options o;
+  const lm::Options o = options_for<Quadratic>(m);
   // |F| <= tol with the smallest stiffness 1 bounds |x - x*| by about tol.
   check_converges(m, p, p.start(), p.x_star, o, 1e-7);
 }
@@ -167,14 +182,14 @@ TEST_CASE("every minimiser converges when forces are tiny in absolute terms", "[
   const lm::Method m = GENERATE(from_range(std::begin(all_methods), std::end(all_methods)));
   INFO(name(m));
   TinyQuadratic p;
-  check_converges(m, p, p.start(), p.x_star, lm::Options{}, 1e-7);
+  check_converges(m, p, p.start(), p.x_star, options_for<TinyQuadratic>(m), 1e-7);
 }
 
 TEST_CASE("every minimiser converges on the Rosenbrock function", "[minimise]") {
   const lm::Method m = GENERATE(from_range(std::begin(all_methods), std::end(all_methods)));
   INFO(name(m));
   Rosenbrock p;
-  const lm::Options o;
+  const lm::Options o = options_for<Rosenbrock>(m);
   check_converges(m, p, p.start(), p.minimum(), o, 1e-6);
 }
 
@@ -183,7 +198,7 @@ TEST_CASE("an already converged state costs one evaluation", "[minimise]") {
   INFO(name(m));
   Quadratic p;
   Eigen::VectorXd x = p.x_star;
-  const lm::Summary s = lm::minimise(m, p, x, lm::Options{});
+  const lm::Summary s = lm::minimise(m, p, x, options_for<Quadratic>(m));
   CHECK(s.termination == lm::Termination::Converged);
   CHECK(s.force_evals == 1);
   CHECK(p.evals == 1);
@@ -196,7 +211,7 @@ TEST_CASE("a small budget ends the run as exhausted, not converged", "[minimise]
   INFO(name(m));
   Rosenbrock p;
   Eigen::VectorXd x = p.start();
-  lm::Options o;
+  lm::Options o = options_for<Rosenbrock>(m);
   o.max_force_evals = 5;
   const lm::Summary s = lm::minimise(m, p, x, o);
   INFO(s.brief_report());
@@ -217,7 +232,7 @@ TEST_CASE("a callback returning false stops the run", "[minimise]") {
     seen.push_back(pr);
     return seen.size() < 3;
   };
-  const lm::Summary s = lm::minimise(m, p, x, lm::Options{}, cb);
+  const lm::Summary s = lm::minimise(m, p, x, options_for<Rosenbrock>(m), cb);
   CHECK(s.termination == lm::Termination::StoppedByCallback);
   REQUIRE(seen.size() == 3);
   CHECK(s.iterations == 3);
@@ -235,7 +250,7 @@ TEST_CASE("non-finite energy or force is reported as divergence", "[minimise]") 
   INFO(name(m));
   Poisoned p;
   Eigen::VectorXd x = p.start();
-  const lm::Summary s = lm::minimise(m, p, x, lm::Options{});
+  const lm::Summary s = lm::minimise(m, p, x, options_for<Poisoned>(m));
   INFO(s.brief_report());
   CHECK(s.termination == lm::Termination::Diverged);
   CHECK(x.allFinite());
@@ -321,6 +336,57 @@ TEST_CASE("FIRE moves no block further than max_step plus the half step back", "
   CHECK(largest <= 1.5 * o.max_step * (1.0 + 1e-12));
 }
 
+TEST_CASE("damped dynamics moves no block further than max_step", "[minimise]") {
+  struct Recording : Rosenbrock {
+    std::vector<Eigen::VectorXd> points;
+    double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& f) {
+      points.push_back(x);
+      return Rosenbrock::evaluate(x, f);
+    }
+  } p;
+  Eigen::VectorXd x = p.start();
+  lm::Options o = options_for<Rosenbrock>(lm::Method::Damped);
+  o.max_step = 0.01;
+  const lm::Summary s = lm::damped(p, x, o);
+  CHECK(s.converged());
+  REQUIRE(p.points.size() > 2);
+  double largest = 0.0;
+  for (std::size_t i = 1; i < p.points.size(); ++i)
+    largest = std::max(largest, p.max_block_norm(p.points[i] - p.points[i - 1]));
+  CHECK(largest <= o.max_step * (1.0 + 1e-12));
+}
+
+TEST_CASE("damped dynamics relaxes a force field that has no potential", "[minimise]") {
+  // F = -A x with A = k I + w J (J a rotation by 90 degrees in each pair of coordinates):
+  // the curl w makes the field non-conservative. Equilibrium at 0.
+  struct Swirl {
+    double w = 0.5;
+    long evals = 0;
+    Eigen::Index size() const { return 4; }
+    double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& f) {
+      ++evals;
+      f.resize(4);
+      for (int i = 0; i < 4; i += 2) {
+        f[i] = -(x[i] - w * x[i + 1]);
+        f[i + 1] = -(x[i + 1] + w * x[i]);
+      }
+      return 0.5 * x.squaredNorm();
+    }
+    double max_block_norm(const Eigen::VectorXd& v) const { return max_block(v, 2); }
+    double force_scale() const { return 1.0; }
+  } p;
+  Eigen::VectorXd x(4);
+  x << 1.0, -0.5, 0.3, 0.8;
+  lm::Options o;
+  o.damped_dt = 0.25;   // eigenvalues of A: 1 +- 0.5i
+  o.damped_gamma = 1.0;
+  const lm::Summary s = lm::damped(p, x, o);
+  INFO(s.brief_report());
+  REQUIRE(s.converged());
+  CHECK(x.lpNorm<Eigen::Infinity>() < 1e-8);
+  CHECK(s.force_evals == p.evals);
+}
+
 TEST_CASE("Options::is_valid names the bad option", "[minimise]") {
   std::string why;
   CHECK(lm::Options{}.is_valid(&why));
@@ -362,6 +428,16 @@ TEST_CASE("Options::is_valid names the bad option", "[minimise]") {
   CHECK_THAT(why, Catch::StartsWith("cg_curvature "));
 
   o = {};
+  o.damped_dt = 0.0;
+  CHECK_FALSE(o.is_valid(&why));
+  CHECK_THAT(why, Catch::StartsWith("damped_dt "));
+
+  o = {};
+  o.damped_gamma = 1.0 / o.damped_dt + 1.0;  // would reverse the velocity every step
+  CHECK_FALSE(o.is_valid(&why));
+  CHECK_THAT(why, Catch::StartsWith("damped_gamma "));
+
+  o = {};
   o.lbfgs_memory = 0;
   CHECK_FALSE(o.is_valid(&why));
   CHECK_THAT(why, Catch::StartsWith("lbfgs_memory "));
@@ -395,6 +471,11 @@ TEST_CASE("method and termination names", "[minimise]") {
   CHECK(line.find("cg") == 0);
   CHECK(line.find("converged") != std::string::npos);
   CHECK(line.find('\n') == std::string::npos);
+  // A stalled run continued by damped dynamics names both.
+  s.method = lm::Method::Damped;
+  s.stalled_method = lm::Method::Fire;
+  s.stalled_evals = 1234;
+  CHECK_THAT(s.brief_report(), Catch::StartsWith("fire stalled after 1234 force evaluations, then damped: converged"));
 }
 
 // Packings: the real problem. Every method must relax a small packing well above jamming,

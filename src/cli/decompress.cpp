@@ -247,11 +247,12 @@ int run(const DecompressArgs& args, const DecompressionConfig& config, const fs:
                      ? fmt::format("compressing with friction from phi = {} to {}",
                                    config.phi_init - config.prep_range, config.phi_init)
                      : fmt::format("relaxing a random packing at phi = {}", config.phi_init));
-    const CompressionCallback compression_progress = [&](const PackingMeasures& m, long evals,
-                                                         long total) {
-      if (!args.quiet)
-        fmt::print(stderr, "compress  phi {:.8f}  p {:.3e}  z {:.4f}  evals {:>9d}  total {:>10d}\n",
-                   m.phi, m.pressure, m.z, evals, total);
+    const CompressionCallback compression_progress = [&](const PackingMeasures& m,
+                                                         const minimise::Summary& s, long total) {
+      if (args.quiet) return;
+      fmt::print(stderr, "compress  phi {:.8f}  p {:.3e}  z {:.4f}  evals {:>9d}  total {:>10d}\n",
+                 m.phi, m.pressure, m.z, s.force_evals, total);
+      if (s.stalled_evals > 0) fmt::print(stderr, "          {}\n", s.brief_report());
     };
     progress = prepare_decompression<D>(config, compression_progress);
     const TrialReport first{TrialOutcome::Accepted, config.phi_init, {}};

@@ -79,7 +79,7 @@ Command add_minimise(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("minimise", "Relax a state at fixed box");
   sub->add_option("state", args->input, "Input state (loosepack-state/1 JSON)")->required();
   sub->add_option("--out", args->output, "Output state")->required();
-  sub->add_option("--minimiser", args->minimiser, "fire, cg or lbfgs")->capture_default_str();
+  sub->add_option("--minimiser", args->minimiser, "fire, cg, lbfgs or damped (also fire2006, newton)")->capture_default_str();
   sub->add_option("--tol", args->options.tol, "Max force relative to the mean normal force")->capture_default_str();
   sub->add_option("--abs-tol", args->options.abs_tol, "Absolute floor of the max force")->capture_default_str();
   sub->add_option("--max-evals", args->options.max_force_evals, "Force evaluations allowed")->capture_default_str();
@@ -88,7 +88,7 @@ Command add_minimise(CLI::App& app) {
   auto run_it = [args]() -> int {
     const auto method = minimise::parse_method(args->minimiser);
     if (!method)
-      throw InputError(fmt::format("--minimiser must be fire, cg or lbfgs, got '{}'", args->minimiser));
+      throw InputError(fmt::format("--minimiser must be fire, cg, lbfgs, damped, fire2006 or newton, got '{}'", args->minimiser));
     std::string why;
     if (!args->options.is_valid(&why)) throw InputError(why);
     // Outputs are checked before the work, so a bad path never leaves half the outputs.

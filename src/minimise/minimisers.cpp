@@ -15,6 +15,7 @@ std::optional<Method> parse_method(std::string_view name) {
   if (name == "lbfgs") return Method::Lbfgs;
   if (name == "fire2006") return Method::Fire2006;
   if (name == "newton") return Method::Newton;
+  if (name == "damped") return Method::Damped;
   return std::nullopt;
 }
 
@@ -25,6 +26,7 @@ std::string_view to_string(Method m) {
     case Method::Lbfgs: return "lbfgs";
     case Method::Fire2006: return "fire2006";
     case Method::Newton: return "newton";
+    case Method::Damped: return "damped";
   }
   return "unknown";
 }
@@ -86,6 +88,11 @@ bool Options::is_valid(std::string* why) const {
   c.require(fire_f_alpha > 0.0 && fire_f_alpha <= 1.0, "fire_f_alpha", "in (0, 1]", fire_f_alpha);
   c.require(fire_n_negative_max >= 1, "fire_n_negative_max", ">= 1", fire_n_negative_max);
 
+  c.positive(damped_dt, "damped_dt");
+  // 1 - gamma dt is the velocity kept per step: in [0, 1).
+  c.require(damped_gamma > 0.0 && damped_gamma * damped_dt <= 1.0, "damped_gamma",
+            "in (0, 1 / damped_dt]", damped_gamma);
+
   c.require(cg_restart >= 0, "cg_restart", ">= 0", cg_restart);
   c.require(cg_armijo > 0.0 && cg_armijo < 1.0, "cg_armijo", "in (0, 1)", cg_armijo);
   // Wolfe conditions need 0 < c1 < c2 < 1.
@@ -115,10 +122,14 @@ Options fire_2006(Options o) {
 }
 
 std::string Summary::brief_report() const {
+  const std::string stalled =
+      stalled_evals > 0
+          ? fmt::format("{} stalled after {} force evaluations, then ", to_string(stalled_method), stalled_evals)
+          : std::string();
   return fmt::format(
-      "{}: {} after {} iterations ({} force evaluations), energy {:.10g}, "
+      "{}{}: {} after {} iterations ({} force evaluations), energy {:.10g}, "
       "max force {:.3e} (residual {:.3e}), {:.3f} s",
-      to_string(method), to_string(termination), iterations, force_evals, energy, max_force,
+      stalled, to_string(method), to_string(termination), iterations, force_evals, energy, max_force,
       max_residual, wall_seconds);
 }
 

@@ -13,7 +13,8 @@ namespace loosepack {
 
 namespace minimise {
 NLOHMANN_JSON_SERIALIZE_ENUM(Method, {{Method::Fire, "fire"}, {Method::Cg, "cg"}, {Method::Lbfgs, "lbfgs"},
-                                     {Method::Fire2006, "fire2006"}, {Method::Newton, "newton"}})
+                                     {Method::Fire2006, "fire2006"}, {Method::Newton, "newton"},
+                                     {Method::Damped, "damped"}})
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Options, tol, abs_tol, max_force_evals, stall_window, max_step,
                                    fire_dt0, fire_dt_max_factor, fire_dt_min_factor, fire_n_delay,
                                    fire_f_inc, fire_f_dec, fire_alpha0, fire_f_alpha,

@@ -76,9 +76,11 @@ struct Relaxation {
 
 // Relaxes p at fixed box with the tangential model T. The run stops early once the energy
 // falls below the unjamming threshold: the minimum it would reach lies lower still. With a
-// spring model the springs of the relaxed state are committed into the result.
+// spring model the springs of the relaxed state are committed into the result. With
+// damped_on_stall, a minimisation that stalls (or whose line search fails) is continued by
+// damped dynamics from where it stopped, within the same budget and strain step.
 template <int D, class T>
-Relaxation<D> relax_with(Packing<D> p, const DecompressionConfig& config) {
+Relaxation<D> relax_with(Packing<D> p, const DecompressionConfig& config, bool damped_on_stall) {
   const auto start = std::chrono::steady_clock::now();
   System<D, T> system(p);
   Eigen::VectorXd x = System<D, T>::coordinates_of(p);
@@ -88,6 +90,21 @@ Relaxation<D> relax_with(Packing<D> p, const DecompressionConfig& config) {
   };
   Relaxation<D> r;
   r.summary = minimise::minimise(config.method, system, x, config.minimiser, stop_when_unjammed);
+  using minimise::Termination;
+  const long budget_left = config.minimiser.max_force_evals - r.summary.force_evals;
+  if (damped_on_stall && config.method != minimise::Method::Damped && budget_left > 0 &&
+      (r.summary.termination == Termination::Stalled ||
+       r.summary.termination == Termination::LineSearchFailed)) {
+    minimise::Options rest = config.minimiser;
+    rest.max_force_evals = budget_left;
+    const minimise::Summary first = r.summary;
+    r.summary = minimise::damped(system, x, rest, stop_when_unjammed);
+    r.summary.stalled_method = first.method;
+    r.summary.stalled_evals = first.force_evals;
+    r.summary.force_evals += first.force_evals;
+    r.summary.iterations += first.iterations;
+    r.summary.wall_seconds += first.wall_seconds;
+  }
   r.measures = measure(system, x, packing_fraction(p));
   system.store_state(x, p);
   r.unjammed = r.summary.termination == minimise::Termination::StoppedByCallback ||
@@ -100,10 +117,11 @@ Relaxation<D> relax_with(Packing<D> p, const DecompressionConfig& config) {
 
 // The spring model wherever friction is on (or forced, to test its code path at mu = 0).
 template <int D>
-Relaxation<D> relax(Packing<D> p, const DecompressionConfig& config, bool friction_on) {
+Relaxation<D> relax(Packing<D> p, const DecompressionConfig& config, bool friction_on,
+                    bool damped_on_stall = false) {
   if (friction_on && (config.mu > 0.0 || config.spring_model_at_zero_mu))
-    return relax_with<D, SpringTangential>(std::move(p), config);
-  return relax_with<D, NoTangential>(std::move(p), config);
+    return relax_with<D, SpringTangential>(std::move(p), config, damped_on_stall);
+  return relax_with<D, NoTangential>(std::move(p), config, damped_on_stall);
 }
 
 template <int D>
@@ -160,14 +178,17 @@ Relaxation<D> compress_with_friction(const DecompressionConfig& config, Packing<
     last = phi > config.phi_init - 0.5 * config.prep_step;
     if (last) phi = config.phi_init;
     scale_to_packing_fraction(trial, phi);
-    Relaxation<D> next = relax(std::move(trial), last ? final_relaxation : intermediate, true);
+    // Only the last relaxation must converge; where FIRE stalls there (2D mu = 0.01 and 3D
+    // mu = 0.001, seed 1) damped dynamics takes over. The decompression's trials stay
+    // FIRE-only, so that runs already made with them stay comparable.
+    Relaxation<D> next = relax(std::move(trial), last ? final_relaxation : intermediate, true, last);
     force_evals += next.summary.force_evals;
     seconds += next.seconds;
     if (next.summary.termination == minimise::Termination::Diverged)
       throw RunError(fmt::format("the frictional compression diverged at phi = {}: {}", phi,
                                  next.summary.brief_report()));
     r = std::move(next);
-    if (on_step) on_step(r.measures, r.summary.force_evals, force_evals);
+    if (on_step) on_step(r.measures, r.summary, force_evals);
   }
   return r;
 }

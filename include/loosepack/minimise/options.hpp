@@ -40,8 +40,9 @@ concept AnchoredEnergy = requires(P& p, const P& cp, const Eigen::VectorXd& x) {
 };
 
 // Fire2006: FIRE with the original parameters (Bitzek et al., PRL 97, 170201, 2006), see
-// fire_2006(). Newton: the polisher of newton.hpp, frictionless systems only.
-enum class Method { Fire, Cg, Lbfgs, Fire2006, Newton };
+// fire_2006(). Newton: the polisher of newton.hpp, frictionless systems only. Damped:
+// damped dynamics (damped.hpp), which the frictional preparation also uses where FIRE stalls.
+enum class Method { Fire, Cg, Lbfgs, Fire2006, Newton, Damped };
 std::optional<Method> parse_method(std::string_view name);
 std::string_view to_string(Method m);
 
@@ -74,6 +75,13 @@ struct Options {
   int fire_n_negative_max = 2000;
   bool fire_initial_delay = true;
   bool fire_half_step_back = true;  // FIRE 2.0's correction on P <= 0; the 2006 FIRE has none
+
+  // Damped dynamics: time step and damping rate for k_n = 1, unit mass. dt is FIRE's dt_max.
+  // gamma is well above the growth rate of the self-excited oscillations of frictional states
+  // at small mu (1.5e-4 measured, 2D N = 1024, mu = 0.01) and near critical damping of their
+  // soft directions (stiffness ~1e-5).
+  double damped_dt = 0.5;
+  double damped_gamma = 3e-3;
 
   // Nonlinear CG (Polak-Ribiere+): restart every cg_restart iterations (0: problem size).
   long cg_restart = 0;
@@ -115,6 +123,10 @@ struct Summary {
   double max_force = 0.0;     // absolute, largest particle block
   double max_residual = 0.0;  // max_force relative to the mean normal force
   double wall_seconds = 0.0;
+  // When a stalled run was continued by damped dynamics: the method that stalled and its
+  // evaluations (included in force_evals); 0 otherwise.
+  Method stalled_method = Method::Fire;
+  long stalled_evals = 0;
 
   bool converged() const { return termination == Termination::Converged; }
   std::string brief_report() const;

@@ -123,9 +123,9 @@ struct DecompressionHooks {
   std::function<void(const DecompressionProgress<D>&, const TrialReport&)> after_step;
 };
 
-// Called after each step of a frictional compression with the state reached, the force
-// evaluations of the step and those of the preparation so far.
-using CompressionCallback = std::function<void(const PackingMeasures&, long, long)>;
+// Called after each step of a frictional compression with the state reached, the summary of
+// the step's relaxation and the force evaluations of the preparation so far.
+using CompressionCallback = std::function<void(const PackingMeasures&, const minimise::Summary&, long)>;
 
 // The relaxed random start at phi_init: the first accepted state. Throws RunError if the
 // minimisation does not converge or the state is not jammed.
