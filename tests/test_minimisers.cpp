@@ -316,7 +316,11 @@ TEST_CASE("L-BFGS maps NLopt's failures and lets problem exceptions through", "[
   }
 }
 
-TEST_CASE("FIRE moves no block further than max_step plus the half step back", "[minimise]") {
+namespace {
+
+// Rosenbrock relaxed by m with max_step 0.01: the largest move of one block between two
+// evaluations.
+double largest_move(lm::Method m) {
   struct Recording : Rosenbrock {
     std::vector<Eigen::VectorXd> points;
     double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& f) {
@@ -325,35 +329,25 @@ TEST_CASE("FIRE moves no block further than max_step plus the half step back", "
     }
   } p;
   Eigen::VectorXd x = p.start();
-  lm::Options o;
+  lm::Options o = options_for<Rosenbrock>(m);
   o.max_step = 0.01;
-  const lm::Summary s = lm::fire(p, x, o);
+  const lm::Summary s = lm::minimise(m, p, x, o);
   CHECK(s.converged());
   REQUIRE(p.points.size() > 2);
   double largest = 0.0;
   for (std::size_t i = 1; i < p.points.size(); ++i)
     largest = std::max(largest, p.max_block_norm(p.points[i] - p.points[i - 1]));
-  CHECK(largest <= 1.5 * o.max_step * (1.0 + 1e-12));
+  return largest;
+}
+
+}  // namespace
+
+TEST_CASE("FIRE moves no block further than max_step plus the half step back", "[minimise]") {
+  CHECK(largest_move(lm::Method::Fire) <= 1.5 * 0.01 * (1.0 + 1e-12));
 }
 
 TEST_CASE("damped dynamics moves no block further than max_step", "[minimise]") {
-  struct Recording : Rosenbrock {
-    std::vector<Eigen::VectorXd> points;
-    double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& f) {
-      points.push_back(x);
-      return Rosenbrock::evaluate(x, f);
-    }
-  } p;
-  Eigen::VectorXd x = p.start();
-  lm::Options o = options_for<Rosenbrock>(lm::Method::Damped);
-  o.max_step = 0.01;
-  const lm::Summary s = lm::damped(p, x, o);
-  CHECK(s.converged());
-  REQUIRE(p.points.size() > 2);
-  double largest = 0.0;
-  for (std::size_t i = 1; i < p.points.size(); ++i)
-    largest = std::max(largest, p.max_block_norm(p.points[i] - p.points[i - 1]));
-  CHECK(largest <= o.max_step * (1.0 + 1e-12));
+  CHECK(largest_move(lm::Method::Damped) <= 0.01 * (1.0 + 1e-12));
 }
 
 TEST_CASE("damped dynamics relaxes a force field that has no potential", "[minimise]") {

@@ -29,12 +29,8 @@ Summary damped(P& problem, Eigen::VectorXd& x, const Options& o, const Callback&
   Eigen::VectorXd dx(n);
   Eigen::VectorXd x_prev(n);
 
-  mon.count_eval();
-  double e = problem.evaluate(x, f);
-  detail::Measure cur = detail::measure(problem, e, f);
-  if (!detail::all_finite(e, f)) return mon.finish(Termination::Diverged, cur);
-  if (mon.converged(cur)) return mon.finish(Termination::Converged, cur);
-  mon.start(cur);
+  detail::Measure cur;
+  if (auto ended = detail::start_run(problem, x, f, mon, cur)) return *ended;
 
   const double dt = o.damped_dt;
   const double keep = 1.0 - o.damped_gamma * dt;
@@ -43,21 +39,9 @@ Summary damped(P& problem, Eigen::VectorXd& x, const Options& o, const Callback&
     x_prev = x;
     v = keep * v + dt * f;
     dx.noalias() = dt * v;
-    const double largest = problem.max_block_norm(dx);
-    if (largest > o.max_step) {
-      dx *= o.max_step / largest;
-      v = dx / dt;  // the velocity of the move actually made
-    }
+    if (detail::cap_move(problem, dx, o.max_step)) v = dx / dt;  // the velocity of the move made
     x += dx;
-
-    mon.count_eval();
-    e = problem.evaluate(x, f);
-    if (!detail::all_finite(e, f)) {
-      x = x_prev;
-      return mon.finish(Termination::Diverged, cur);
-    }
-    cur = detail::measure(problem, e, f);
-    if (auto t = mon.end_iteration(cur)) return mon.finish(*t, cur);
+    if (auto ended = detail::end_move(problem, x, x_prev, f, mon, cur)) return *ended;
   }
 }
 

@@ -26,12 +26,8 @@ Summary fire(P& problem, Eigen::VectorXd& x, const Options& o, const Callback& c
   Eigen::VectorXd dx = Eigen::VectorXd::Zero(n);  // last move dt v, after the cap
   Eigen::VectorXd x_prev(n);
 
-  mon.count_eval();
-  double e = problem.evaluate(x, f);
-  detail::Measure cur = detail::measure(problem, e, f);
-  if (!detail::all_finite(e, f)) return mon.finish(Termination::Diverged, cur);
-  if (mon.converged(cur)) return mon.finish(Termination::Converged, cur);
-  mon.start(cur);
+  detail::Measure cur;
+  if (auto ended = detail::start_run(problem, x, f, mon, cur)) return *ended;
 
   const double dt_max = o.fire_dt_max_factor * o.fire_dt0;
   const double dt_min = o.fire_dt_min_factor * o.fire_dt0;
@@ -72,18 +68,9 @@ Summary fire(P& problem, Eigen::VectorXd& x, const Options& o, const Callback& c
     }
 
     dx.noalias() = dt * v;
-    const double largest = problem.max_block_norm(dx);
-    if (largest > o.max_step) dx *= o.max_step / largest;
+    detail::cap_move(problem, dx, o.max_step);
     x += dx;
-
-    mon.count_eval();
-    e = problem.evaluate(x, f);
-    if (!detail::all_finite(e, f)) {
-      x = x_prev;
-      return mon.finish(Termination::Diverged, cur);
-    }
-    cur = detail::measure(problem, e, f);
-    if (auto t = mon.end_iteration(cur)) return mon.finish(*t, cur);
+    if (auto ended = detail::end_move(problem, x, x_prev, f, mon, cur)) return *ended;
   }
 }
 

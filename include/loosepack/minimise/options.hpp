@@ -77,11 +77,10 @@ struct Options {
   bool fire_half_step_back = true;  // FIRE 2.0's correction on P <= 0; the 2006 FIRE has none
 
   // Damped dynamics: time step and damping rate for k_n = 1, unit mass. dt is FIRE's dt_max.
-  // gamma is well above the growth rate of the self-excited oscillations of frictional states
-  // at small mu (1.5e-4 measured, 2D N = 1024, mu = 0.01) and near critical damping of their
-  // soft directions (stiffness ~1e-5).
+  // The preparations FIRE fails at small mu (N = 1024, seed 1) converge with gamma = 3e-2:
+  // 3D mu = 0.001 keeps oscillating at 3e-3 and 1e-2; 2D mu = 0.01 converges with all three.
   double damped_dt = 0.5;
-  double damped_gamma = 3e-3;
+  double damped_gamma = 3e-2;
 
   // Nonlinear CG (Polak-Ribiere+): restart every cg_restart iterations (0: problem size).
   long cg_restart = 0;
@@ -196,6 +195,48 @@ class Monitor {
   double best_residual_ = 0.0;
   long since_best_ = 0;
 };
+
+// The start of a run that follows the force: evaluates x into f and cur. A non-finite or
+// already converged start ends the run (its summary is returned); otherwise the stall window
+// starts there.
+template <Problem P>
+std::optional<Summary> start_run(P& problem, const Eigen::VectorXd& x, Eigen::VectorXd& f,
+                                 Monitor& mon, Measure& cur) {
+  mon.count_eval();
+  const double e = problem.evaluate(x, f);
+  cur = measure(problem, e, f);
+  if (!all_finite(e, f)) return mon.finish(Termination::Diverged, cur);
+  if (mon.converged(cur)) return mon.finish(Termination::Converged, cur);
+  mon.start(cur);
+  return std::nullopt;
+}
+
+// Scales the move dx down so that no particle block moves further than max_step; returns
+// whether it did.
+template <Problem P>
+bool cap_move(const P& problem, Eigen::VectorXd& dx, double max_step) {
+  const double largest = problem.max_block_norm(dx);
+  if (largest <= max_step) return false;
+  dx *= max_step / largest;
+  return true;
+}
+
+// After a move from x_prev to x: evaluates x into f and cur, and ends the run on a
+// non-finite result (x back at x_prev, cur still the last finite state), on the stopping
+// rule, on the callback or on the stall window.
+template <Problem P>
+std::optional<Summary> end_move(P& problem, Eigen::VectorXd& x, const Eigen::VectorXd& x_prev,
+                                Eigen::VectorXd& f, Monitor& mon, Measure& cur) {
+  mon.count_eval();
+  const double e = problem.evaluate(x, f);
+  if (!all_finite(e, f)) {
+    x = x_prev;
+    return mon.finish(Termination::Diverged, cur);
+  }
+  cur = measure(problem, e, f);
+  if (auto t = mon.end_iteration(cur)) return mon.finish(*t, cur);
+  return std::nullopt;
+}
 
 }  // namespace detail
 
