@@ -49,12 +49,8 @@ Summary newton(System<D, NoTangential>& system, Eigen::VectorXd& x, const Option
   if (system.size() != n) throw std::invalid_argument("newton: x and problem differ in size");
 
   Eigen::VectorXd f(n), f_trial(n), x_trial(n), dx(n);
-  mon.count_eval();
-  double e = system.evaluate(x, f);
-  detail::Measure cur = detail::measure(system, e, f);
-  if (!detail::all_finite(e, f)) return mon.finish(Termination::Diverged, cur);
-  if (mon.converged(cur)) return mon.finish(Termination::Converged, cur);
-  mon.start(cur);
+  detail::Measure cur;
+  if (auto ended = detail::start_run(system, x, f, mon, cur)) return *ended;
 
   rigidity::SuiteSparse ss;
   double best = cur.residual();
@@ -113,7 +109,7 @@ Summary newton(System<D, NoTangential>& system, Eigen::VectorXd& x, const Option
     if (!accepted) {
       // Leave the system's last evaluation at x, as the other minimisers do.
       mon.count_eval();
-      e = system.evaluate(x, f);
+      const double e = system.evaluate(x, f);
       cur = detail::measure(system, e, f);
       if (!mon.budget_left() && !mon.converged(cur))
         return mon.finish(Termination::BudgetExhausted, cur);

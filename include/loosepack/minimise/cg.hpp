@@ -139,12 +139,8 @@ Summary cg(P& problem, Eigen::VectorXd& x, const Options& o, const Callback& cb 
 
   Eigen::VectorXd f(n), f0(n), f_lo(n), h(n), x0(n);
 
-  mon.count_eval();
-  const double e = problem.evaluate(x, f);
-  detail::Measure cur = detail::measure(problem, e, f);
-  if (!detail::all_finite(e, f)) return mon.finish(Termination::Diverged, cur);
-  if (mon.converged(cur)) return mon.finish(Termination::Converged, cur);
-  mon.start(cur);
+  detail::Measure cur;
+  if (auto ended = detail::start_run(problem, x, f, mon, cur)) return *ended;
 
   const long restart_every = o.cg_restart > 0 ? o.cg_restart : std::max<long>(n, 1);
   long since_restart = 0;
