@@ -20,9 +20,10 @@ if [ "${LOOSEPACK_ASAN:-1}" != 0 ]; then
   export UBSAN_OPTIONS="print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
   # The frictional decompressions and the bench smoke test run 5-25x slower sanitized (the
   # history variants 43 s unsanitized, over 13 minutes sanitized, on a slow 2-core box;
-  # the preparation's budgets 6 s against 151 s); they run unsanitized above, the rest of
-  # the code paths here (cli_sweep runs the frictional preparation). cli_resume runs at
-  # N = 256 here (228 s sanitized at 512).
+  # the preparation's budgets 6 s against 151 s, a preparation left to FIRE 3 s against
+  # 49 s); they run unsanitized above, the rest of the code paths here (cli_sweep runs the
+  # frictional preparation, and the forced FIRE stall its damped-dynamics fallback).
+  # cli_resume runs at N = 256 here (228 s sanitized at 512).
   (cd build-asan && LOOSEPACK_RESUME_N=256 ctest --output-on-failure -j"$(nproc)" -L fast \
-    -E "every accepted frictional state|frictional checkpoint restores|history variants reset|a step grows at most twofold|frictional preparation relaxes its last state|^cli_friction$|^cli_bench$")
+    -E "every accepted frictional state|frictional checkpoint restores|history variants reset|a step grows at most twofold|frictional preparation relaxes its last state|does not use damped dynamics|^cli_friction$|^cli_bench$")
 fi
