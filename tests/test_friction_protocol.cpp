@@ -10,6 +10,7 @@
 #include "loosepack/energy/system.hpp"
 #include "loosepack/protocol/checkpoint.hpp"
 #include "loosepack/protocol/decompression.hpp"
+#include "test_helpers.hpp"
 
 namespace loosepack {
 namespace {
@@ -266,16 +267,8 @@ TEST_CASE("2D N = 1024, mu = 0.01, seed 1: FIRE stalls in the preparation, dampe
           "[friction][protocol][validation]") {
   // The defaults of `loosepack decompress --dim 2 --mu 0.01 --prep frictional`. With FIRE
   // alone this preparation fails (stalled after 208,334 evaluations at residual 5.5e-6).
-  DecompressionConfig config;
-  config.dim = 2;
-  config.n = 1024;
-  config.mu = 0.01;
-  config.seed = 1;
-  config.phi_init = default_phi_init(2);
+  auto config = test::frictional_config(2, 1024, 0.01, 1);
   config.prep = "frictional";
-  config.resolution = frictional_resolution;
-  config.minimiser.max_force_evals = frictional_max_force_evals;
-  config.minimiser.stall_window = frictional_stall_window;
   const auto [progress, last] = prepare_and_report<2>(config);
   INFO(last.brief_report());
   CHECK(last.stalled_evals > 0);

@@ -182,16 +182,7 @@ TEMPLATE_TEST_CASE_SIG("frictional constraint count, rank and zero modes agree",
 
 TEMPLATE_TEST_CASE_SIG("a frictional jammed packing: constraints, rank and zero modes agree",
                        "[rigidity][validation]", ((int D), D), 2, 3) {
-  DecompressionConfig config;
-  config.dim = D;
-  config.n = 64;
-  config.mu = 0.5;
-  config.seed = D == 2 ? 1 : 2;
-  config.phi_init = default_phi_init(D);
-  // The frictional defaults of `loosepack decompress`.
-  config.resolution = frictional_resolution;
-  config.minimiser.max_force_evals = frictional_max_force_evals;
-  config.minimiser.stall_window = frictional_stall_window;
+  const DecompressionConfig config = test::frictional_config(D, 64, 0.5, D == 2 ? 1 : 2);
   auto progress = prepare_decompression<D>(config);
   continue_decompression<D>(config, progress, {});
   const ContactNetwork<D> net = frictional_network(progress.jammed);
