@@ -22,10 +22,6 @@ bool contains(const std::vector<std::string>& list, const std::string& name) {
   return std::find(list.begin(), list.end(), name) != list.end();
 }
 
-bool selected(const std::vector<std::string>& filter, const std::string& name) {
-  return filter.empty() || contains(filter, name);
-}
-
 const char* suite_name(bool quick) { return quick ? "the quick suite" : "the suite"; }
 
 // Every filter name must be one of `valid`; a name of the full suite only is said to be so.

@@ -58,11 +58,11 @@ std::vector<int> scaling_sizes(bool quick) {
 
 std::string scaling_name(int n) { return "random3d_n" + std::to_string(n); }
 
-bool selected(const std::vector<std::string>& only, const std::string& name) {
-  return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
-}
-
 }  // namespace
+
+bool selected(const std::vector<std::string>& filter, const std::string& name) {
+  return filter.empty() || std::find(filter.begin(), filter.end(), name) != filter.end();
+}
 
 std::vector<std::string> suite_scene_names(bool quick) {
   std::vector<std::string> names;

@@ -34,6 +34,9 @@ std::vector<Scene> suite_scenes(const std::filesystem::path& dir, bool quick,
                                 const std::vector<std::string>& only = {});
 std::vector<Scene> scaling_scenes(bool quick, const std::vector<std::string>& only = {});
 
+// A name filter of the suite (scenes, methods): an empty one selects every name.
+bool selected(const std::vector<std::string>& filter, const std::string& name);
+
 // The names of those scenes, in the same order, without loading or building them.
 std::vector<std::string> suite_scene_names(bool quick);
 std::vector<std::string> scaling_scene_names(bool quick);
