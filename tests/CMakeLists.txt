@@ -28,8 +28,7 @@ target_link_libraries(loosepack_tests PRIVATE loosepack_core Catch2::Catch2)
 # Catch2's runner: its header-only implementation takes a sanitized -O2 build 90 s to
 # compile and 29 s at -O0, and the tests spend next to no time in it.
 set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS -O0 SKIP_UNITY_BUILD_INCLUSION ON)
-target_compile_definitions(loosepack_tests PRIVATE LOOSEPACK_SCENES_DIR="${PROJECT_SOURCE_DIR}/data/scenes"
-  LOOSEPACK_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_compile_definitions(loosepack_tests PRIVATE LOOSEPACK_SCENES_DIR="${PROJECT_SOURCE_DIR}/data/scenes")
 catch_discover_tests(loosepack_tests TEST_SPEC "~[validation]" PROPERTIES LABELS fast)
 # COST: on a fresh build (no timings yet) ctest starts the longest tests first, so that none
 # of them is left running alone at the end.
