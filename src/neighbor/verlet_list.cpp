@@ -354,38 +354,6 @@ void VerletList<D>::select(const ListParticle<D>* particles, double inner_skin) 
   ++selections_;
 }
 
-template <int D>
-bool VerletList<D>::needs_rebuild(const double* x) const {
-  if (reference_.empty()) return true;
-  const double limit = displacement_limit2();
-  bool moved = false;
-  for (std::size_t i = 0; i < reference_.size(); ++i) {
-    double d2 = 0.0;
-    for (int k = 0; k < D; ++k) {
-      const double d = x[D * i + k] - reference_[i].x[k];
-      d2 += d * d;
-    }
-    moved |= d2 > limit;
-  }
-  return moved;
-}
-
-template <int D>
-bool VerletList<D>::needs_rebuild(const ListParticle<D>* particles) const {
-  if (reference_.empty()) return true;
-  const double limit = displacement_limit2();
-  bool moved = false;
-  for (std::size_t i = 0; i < reference_.size(); ++i) {
-    double d2 = 0.0;
-    for (int k = 0; k < D; ++k) {
-      const double d = particles[i].x[k] - reference_[i].x[k];
-      d2 += d * d;
-    }
-    moved |= d2 > limit;
-  }
-  return moved;
-}
-
 template class CellList<2>;
 template class CellList<3>;
 template class VerletList<2>;

@@ -33,11 +33,6 @@ class VerletList {
   // Same, from flat positions x (D per particle) and radii.
   void build(const Box<D>& box, const double* x, const std::vector<double>& radii, double skin);
 
-  // True when some particle has moved more than skin / 2 since the last build.
-  bool needs_rebuild(const double* x) const;
-  bool needs_rebuild(const ListParticle<D>* particles) const;
-  // Largest squared displacement allowed before a rebuild, (skin / 2)^2.
-  double displacement_limit2() const { return 0.25 * skin_ * skin_; }
   // Positions at the last build (radii as given then).
   const std::vector<ListParticle<D>>& reference() const { return reference_; }
 
