@@ -128,6 +128,4 @@ SuiteResult run_plan(const Plan& plan, const SuiteConfig& config) {
   return out;
 }
 
-SuiteResult run_suite(const SuiteConfig& config) { return run_plan(make_plan(config.plan), config); }
-
 }  // namespace loosepack::bench

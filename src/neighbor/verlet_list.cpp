@@ -36,7 +36,6 @@ bool CellList<D>::build(const Box<D>& box, const ListParticle<D>* particles, int
   particle_cell_.resize(count);
   cell_start_.assign(static_cast<std::size_t>(cells) + 1, 0);
   sorted_.resize(count);
-  slot_.resize(count);
   folded_.resize(count);
   image_.resize(static_cast<std::size_t>(D) * count);
   const double scale = per_side_ / box.side;
@@ -61,7 +60,6 @@ bool CellList<D>::build(const Box<D>& box, const ListParticle<D>* particles, int
   for (int i = 0; i < n; ++i) {
     const int s = cursor_[static_cast<std::size_t>(particle_cell_[static_cast<std::size_t>(i)])]++;
     sorted_[static_cast<std::size_t>(s)] = i;
-    slot_[static_cast<std::size_t>(i)] = s;
     auto& f = folded_[static_cast<std::size_t>(s)];
     cell_of(particles[i], f.x, image_.data() + static_cast<std::ptrdiff_t>(D) * s);
     f.radius = particles[i].radius;
@@ -69,15 +67,6 @@ bool CellList<D>::build(const Box<D>& box, const ListParticle<D>* particles, int
   return true;
 }
 
-template <int D>
-bool CellList<D>::build(const Box<D>& box, const double* x, int n, double cutoff) {
-  scratch_.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < D; ++k) scratch_[static_cast<std::size_t>(i)].x[k] = x[D * i + k];
-    scratch_[static_cast<std::size_t>(i)].radius = 0.0;
-  }
-  return build(box, scratch_.data(), n, cutoff);
-}
 
 template <int D>
 void CellList<D>::neighbours_of(int c, int* out) const {

@@ -89,9 +89,6 @@ DecompressionConfig config_from_json(const nlohmann::json& j, const std::string&
   return config;
 }
 
-nlohmann::json trace_row_to_json(const TraceRow& row) { return row; }
-TraceRow trace_row_from_json(const nlohmann::json& j) { return read_checked<TraceRow>(j, TraceRow{}, "trace row"); }
-
 template <int D>
 nlohmann::json checkpoint_json(const DecompressionConfig& config, const DecompressionProgress<D>& progress) {
   return {{"format", checkpoint_format},

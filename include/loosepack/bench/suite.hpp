@@ -41,9 +41,6 @@ struct SuiteResult {
 // minimum of a scene is computed only when one of its runs is run.
 SuiteResult run_plan(const Plan& plan, const SuiteConfig& config);
 
-// run_plan(make_plan(config.plan), config).
-SuiteResult run_suite(const SuiteConfig& config);
-
 // runs.csv (one row per run), summary.csv (medians per scene and method), traces.csv
 // (residual against time, first repeat), scaling.csv (medians per N and method).
 void write_csv(const SuiteResult& result, const std::filesystem::path& dir);

@@ -123,8 +123,6 @@ class System {
   // The list numbers particles in the internal order; input_index maps back to the input.
   const VerletList<D>& neighbour_list() const { return list_; }
   int input_index(int internal) const { return order_[static_cast<std::size_t>(internal)]; }
-  // Forces a rebuild on the next evaluation (after the caller changed the box, say).
-  void invalidate_neighbour_list() { list_needs_build_ = true; }
 
  private:
   // Copies x into the internal order; reselects the candidates or rebuilds the list as needed.

@@ -31,18 +31,14 @@ class CellList {
   // Bins the particles. Returns false when fewer than three cells fit per side, where the
   // adjacent-cell stencil would visit cells twice.
   bool build(const Box<D>& box, const ListParticle<D>* particles, int n, double cutoff);
-  // Same, from flat positions (D per particle, unwrapped).
-  bool build(const Box<D>& box, const double* x, int n, double cutoff);
 
   int cells_per_side() const { return per_side_; }
   int cell_count() const { return static_cast<int>(cell_start_.size()) - 1; }
-  int cell_of_particle(int i) const { return particle_cell_[static_cast<std::size_t>(i)]; }
   // Particles of cell c are sorted_[cell_start_[c] .. cell_start_[c+1]), by increasing index.
   const int* begin(int c) const { return sorted_.data() + cell_start_[static_cast<std::size_t>(c)]; }
   const int* end(int c) const { return sorted_.data() + cell_start_[static_cast<std::size_t>(c) + 1]; }
   // Slot form of the same: slots first(c) .. first(c+1) hold the particles of cell c.
   int first(int c) const { return cell_start_[static_cast<std::size_t>(c)]; }
-  int slot_of(int i) const { return slot_[static_cast<std::size_t>(i)]; }
   // Every particle, cell after cell.
   const std::vector<int>& cell_order() const { return sorted_; }
   // Per slot: the position folded into the box and its radius, and the number of box sides
@@ -59,11 +55,9 @@ class CellList {
   std::vector<int> particle_cell_;
   std::vector<int> cell_start_;
   std::vector<int> sorted_;
-  std::vector<int> slot_;
   std::vector<int> cursor_;
   std::vector<ListParticle<D>> folded_;
   std::vector<double> image_;
-  std::vector<ListParticle<D>> scratch_;
 };
 
 // A storage order of the particles that keeps neighbours close in memory: cell after cell

@@ -16,9 +16,6 @@ nlohmann::json config_to_json(const DecompressionConfig& config);
 // does not fit its field, or is out of range (DecompressionConfig::is_valid).
 DecompressionConfig config_from_json(const nlohmann::json& j, const std::string& source = "");
 
-nlohmann::json trace_row_to_json(const TraceRow& row);
-TraceRow trace_row_from_json(const nlohmann::json& j);
-
 template <int D>
 nlohmann::json checkpoint_json(const DecompressionConfig& config, const DecompressionProgress<D>& progress);
 
