@@ -11,6 +11,17 @@ check() { if eval "$1"; then pass; else fail "$2"; fi; }
 "$bin" decompress --dim 2 --n 64 --mu 1 --seed 2 --out "$work/bad" --kt-ratio -1 2>"$work/err"
 check '[ $? -eq 2 ] && grep -q "kt-ratio" "$work/err"' "negative --kt-ratio not refused by name"
 
+# A preparation that does not balance within its budget leaves its state, springs included,
+# and says where; analyse reads it.
+prep="$work/prep"
+"$bin" decompress --dim 2 --n 64 --mu 0.5 --seed 3 --max-evals 10 --out "$prep" --quiet 2>"$work/err"
+code=$?
+check '[ $code -eq 1 ] && grep -q "did not converge.*its state is in .*unconverged_preparation.json" "$work/err"' \
+  "unconverged preparation: $(head -c 300 "$work/err")"
+check '[ ! -e "$prep/summary.json" ] && grep -q "\"spring\"" "$prep/unconverged_preparation.json"' \
+  "unconverged preparation state missing or without springs"
+check '"$bin" analyse "$prep/unconverged_preparation.json" >/dev/null' "analyse cannot read the unconverged preparation"
+
 run="$work/run"
 "$bin" decompress --dim 2 --n 64 --mu 0.5 --seed 3 --history reset=3 --out "$run" --quiet
 code=$?

@@ -212,10 +212,20 @@ TEST_CASE("the frictional preparation relaxes its last state with several trial 
       config, [&](const PackingMeasures&, const minimise::Summary& s, long) { with_half = s.force_evals; });
   CHECK(with_half == needed);
   CHECK(halved.jammed.positions == ample.jammed.positions);
-  // Below a prep_final_budget_factor-th of it the preparation fails with a clear message.
+  // Below a prep_final_budget_factor-th of it the preparation fails with a clear message,
+  // handing over the state it reached: every particle, and springs on its contacts.
   config.minimiser.max_force_evals = needed / prep_final_budget_factor - 1;
-  CHECK_THROWS_WITH(prepare_decompression<2>(config),
-                    Catch::Contains("the preparation at phi = ") && Catch::Contains("did not converge"));
+  bool thrown = false;
+  try {
+    (void)prepare_decompression<2>(config);
+  } catch (const PreparationUnconverged<2>& e) {
+    thrown = true;
+    CHECK_THAT(e.what(), Catch::Contains("the preparation at phi = ") && Catch::Contains("did not converge"));
+    CHECK(e.state.size() == config.n);
+    CHECK_FALSE(e.state.springs.empty());
+    CHECK(e.state.positions != ample.jammed.positions);
+  }
+  CHECK(thrown);
 }
 
 }  // namespace loosepack

@@ -254,7 +254,15 @@ int run(const DecompressArgs& args, const DecompressionConfig& config, const fs:
                  m.phi, m.pressure, m.z, s.force_evals, total);
       if (s.stalled_evals > 0) fmt::print(stderr, "          {}\n", s.brief_report());
     };
-    progress = prepare_decompression<D>(config, compression_progress);
+    const fs::path unconverged = dir / "unconverged_preparation.json";
+    fs::remove(unconverged);  // from an earlier attempt in this folder
+    try {
+      progress = prepare_decompression<D>(config, compression_progress);
+    } catch (const PreparationUnconverged<D>& e) {
+      // Kept for inspection: `loosepack analyse` or `minimise` take it from here.
+      write_packing_state(unconverged, e.state);
+      throw RunError(fmt::format("{}; its state is in {}", e.what(), unconverged.string()));
+    }
     const TrialReport first{TrialOutcome::Accepted, config.phi_init, {}};
     write_outputs(progress, first);
     print(progress, first);

@@ -217,8 +217,9 @@ DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config
                                "{:.3g}); start from a larger --phi-init",
                                config.phi_init, r.measures.energy_per_particle));
   if (!r.summary.converged())
-    throw RunError(fmt::format("the preparation at phi = {} did not converge: {}", config.phi_init,
-                               r.summary.brief_report()));
+    throw PreparationUnconverged<D>(fmt::format("the preparation at phi = {} did not converge: {}",
+                                                config.phi_init, r.summary.brief_report()),
+                                    std::move(r.packing));
   DecompressionProgress<D> progress;
   progress.trace.push_back(row_of(0, r));
   progress.force_evals = force_evals;

@@ -5,9 +5,11 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "loosepack/analysis/measure.hpp"
+#include "loosepack/core/errors.hpp"
 #include "loosepack/core/packing.hpp"
 #include "loosepack/minimise/options.hpp"
 #include "loosepack/protocol/jamming_point.hpp"
@@ -127,8 +129,18 @@ struct DecompressionHooks {
 // the step's relaxation and the force evaluations of the preparation so far.
 using CompressionCallback = std::function<void(const PackingMeasures&, const minimise::Summary&, long)>;
 
-// The relaxed random start at phi_init: the first accepted state. Throws RunError if the
-// minimisation does not converge or the state is not jammed.
+// A preparation whose state at phi_init did not balance; carries that state (springs
+// committed) so that it can be inspected or relaxed further.
+template <int D>
+struct PreparationUnconverged : RunError {
+  PreparationUnconverged(const std::string& what, Packing<D> last)
+      : RunError(what), state(std::move(last)) {}
+  Packing<D> state;
+};
+
+// The relaxed random start at phi_init: the first accepted state. Throws
+// PreparationUnconverged if its minimisation does not converge, RunError if the state is not
+// jammed.
 template <int D>
 DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config,
                                                const CompressionCallback& on_step = {});
