@@ -267,10 +267,41 @@ TEST_CASE("a preparation whose last relaxation converges with FIRE does not use 
           "[friction][protocol]") {
   auto config = small_config<2>(0.01, 1);
   config.prep = "frictional";
-  const auto [progress, last] = prepare_and_report<2>(config);
-  REQUIRE(last.converged());
-  CHECK(last.method == minimise::Method::Fire);
-  CHECK(last.stalled_evals == 0);
+  int at_phi_init = 0;
+  const auto progress = prepare_decompression<2>(config, [&](const PackingMeasures& m, const minimise::Summary& s, long) {
+    if (std::abs(m.phi - config.phi_init) < 1e-12) ++at_phi_init;
+    CHECK(s.stalled_evals == 0);
+    CHECK(s.method == minimise::Method::Fire);
+  });
+  CHECK(at_phi_init == 1);  // relaxed once: no springs committed at phi_init
+  CHECK(std::abs(progress.trace.front().measures.phi - config.phi_init) < 1e-12);
+}
+
+TEST_CASE("where damped dynamics stalls too, the preparation commits its springs and relaxes again",
+          "[friction][protocol]") {
+  auto config = small_config<2>(0.01, 1);
+  config.prep = "frictional";
+  // Both methods stall early, forced: FIRE at its second uphill step in a row, either
+  // after 20 iterations without a new best residual.
+  config.minimiser.fire_n_negative_max = 1;
+  config.minimiser.stall_window = 20;
+  std::vector<minimise::Summary> at_phi_init;
+  long total = 0;
+  const auto progress = prepare_decompression<2>(config, [&](const PackingMeasures& m, const minimise::Summary& s, long evals) {
+    if (std::abs(m.phi - config.phi_init) < 1e-12) at_phi_init.push_back(s);
+    total = evals;
+  });
+  REQUIRE(at_phi_init.size() >= 2);
+  for (std::size_t k = 0; k + 1 < at_phi_init.size(); ++k) {
+    INFO("relaxation " << k << ": " << at_phi_init[k].brief_report());
+    CHECK(at_phi_init[k].termination == minimise::Termination::Stalled);
+  }
+  REQUIRE(at_phi_init.back().converged());
+  long final_evals = 0;
+  for (const auto& s : at_phi_init) final_evals += s.force_evals;
+  CHECK(final_evals <= prep_final_budget_factor * config.minimiser.max_force_evals);
+  CHECK(progress.force_evals == total);
+  check_frictional_state(progress.jammed, config.minimiser);
 }
 
 TEST_CASE("2D N = 1024, mu = 0.01, seed 1: FIRE stalls in the preparation, damped dynamics finishes it",
@@ -283,6 +314,29 @@ TEST_CASE("2D N = 1024, mu = 0.01, seed 1: FIRE stalls in the preparation, dampe
   INFO(last.brief_report());
   CHECK(last.stalled_evals > 0);
   REQUIRE(last.converged());
+  check_frictional_state(progress.jammed, config.minimiser);
+}
+
+}  // namespace loosepack
+
+namespace loosepack {
+
+TEST_CASE("2D N = 1024, mu = 0.001, seed 1: FIRE and damped dynamics stall in the preparation, "
+          "committing the springs finishes it", "[friction][protocol][validation]") {
+  // The defaults of `loosepack decompress --dim 2 --mu 0.001 --prep frictional`. Without
+  // the commit this preparation fails: a chain of six particles keeps the residual at
+  // 1.2e-5, with FIRE alone too (4e6 evaluations).
+  auto config = test::frictional_config(2, 1024, 0.001, 1);
+  config.prep = "frictional";
+  std::vector<minimise::Summary> at_phi_init;
+  const auto progress = prepare_decompression<2>(config, [&](const PackingMeasures& m, const minimise::Summary& s, long) {
+    if (std::abs(m.phi - config.phi_init) < 1e-12) at_phi_init.push_back(s);
+  });
+  REQUIRE(at_phi_init.size() >= 2);
+  INFO(at_phi_init.front().brief_report());
+  CHECK(at_phi_init.front().stalled_evals > 0);
+  CHECK(at_phi_init.front().termination == minimise::Termination::Stalled);
+  REQUIRE(at_phi_init.back().converged());
   check_frictional_state(progress.jammed, config.minimiser);
 }
 

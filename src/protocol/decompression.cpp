@@ -74,6 +74,12 @@ struct Relaxation {
   double seconds = 0.0;
 };
 
+// A minimisation that stopped making progress (rather than running out of budget).
+bool stalled(const minimise::Summary& s) {
+  return s.termination == minimise::Termination::Stalled ||
+         s.termination == minimise::Termination::LineSearchFailed;
+}
+
 // Relaxes p at fixed box with the tangential model T. The run stops early once the energy
 // falls below the unjamming threshold: the minimum it would reach lies lower still. With a
 // spring model the springs of the relaxed state are committed into the result. With
@@ -90,11 +96,9 @@ Relaxation<D> relax_with(Packing<D> p, const DecompressionConfig& config, bool d
   };
   Relaxation<D> r;
   r.summary = minimise::minimise(config.method, system, x, config.minimiser, stop_when_unjammed);
-  using minimise::Termination;
   const long budget_left = config.minimiser.max_force_evals - r.summary.force_evals;
   if (damped_on_stall && config.method != minimise::Method::Damped && budget_left > 0 &&
-      (r.summary.termination == Termination::Stalled ||
-       r.summary.termination == Termination::LineSearchFailed)) {
+      stalled(r.summary)) {
     minimise::Options rest = config.minimiser;
     rest.max_force_evals = budget_left;
     const minimise::Summary first = r.summary;
@@ -171,6 +175,15 @@ Relaxation<D> compress_with_friction(const DecompressionConfig& config, Packing<
   intermediate.minimiser.stall_window = std::min(config.minimiser.stall_window, config.prep_max_evals);
   DecompressionConfig final_relaxation = config;
   final_relaxation.minimiser.max_force_evals = prep_final_budget_factor * config.minimiser.max_force_evals;
+  // Counts a relaxation of the compression and reports it; a divergence ends the run.
+  const auto account = [&](const Relaxation<D>& step) {
+    force_evals += step.summary.force_evals;
+    seconds += step.seconds;
+    if (step.summary.termination == minimise::Termination::Diverged)
+      throw RunError(fmt::format("the frictional compression diverged at phi = {}: {}",
+                                 step.measures.phi, step.summary.brief_report()));
+    if (on_step) on_step(step.measures, step.summary, force_evals);
+  };
   for (bool last = false; !last;) {
     Packing<D> trial = r.packing;
     double phi = packing_fraction(trial) + config.prep_step;
@@ -181,14 +194,22 @@ Relaxation<D> compress_with_friction(const DecompressionConfig& config, Packing<
     // Only the last relaxation must converge; where FIRE stalls there (2D mu = 0.01 and 3D
     // mu = 0.001, seed 1) damped dynamics takes over. The decompression's trials stay
     // FIRE-only, so that runs already made with them stay comparable.
-    Relaxation<D> next = relax(std::move(trial), last ? final_relaxation : intermediate, true, last);
-    force_evals += next.summary.force_evals;
-    seconds += next.seconds;
-    if (next.summary.termination == minimise::Termination::Diverged)
-      throw RunError(fmt::format("the frictional compression diverged at phi = {}: {}", phi,
-                                 next.summary.brief_report()));
-    r = std::move(next);
-    if (on_step) on_step(r.measures, r.summary, force_evals);
+    r = relax(std::move(trial), last ? final_relaxation : intermediate, true, last);
+    account(r);
+    // Where damped dynamics stalls too, the stall can come from the contacts that formed
+    // within the step: they carry no spring yet, so no tangential stiffness, and a chain of
+    // particles held together by sticking springs and driven by a sliding contact turns
+    // without end (2D N = 1024, mu = 0.001, seed 1: residual 1.2e-5, unchanged over 4e6
+    // evaluations). Committing the springs, a strain step of zero, gives those contacts
+    // theirs; the state is relaxed again with what is left of the budget.
+    for (long used = r.summary.force_evals; last && !r.unjammed && stalled(r.summary) &&
+                                            used < final_relaxation.minimiser.max_force_evals;
+         used += r.summary.force_evals) {
+      DecompressionConfig rest = final_relaxation;
+      rest.minimiser.max_force_evals = final_relaxation.minimiser.max_force_evals - used;
+      r = relax(std::move(r.packing), rest, true, true);
+      account(r);
+    }
   }
   return r;
 }
