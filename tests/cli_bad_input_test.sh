@@ -78,6 +78,7 @@ c mu-inf               'mu.*inf'                      decompress --mu inf --out 
 c tol-nan              'tol.*nan'                     decompress --tol nan --out "$out/run"
 c resolution-zero      'resolution.*got 0'            decompress --resolution 0 --out "$out/run"
 c max-evals-zero       'max_force_evals.*got 0'       decompress --max-evals 0 --out "$out/run"
+c commit-interval-neg  'commit interval must be >= 0, got -5' decompress --commit-interval -5 --out "$out/run"
 c seed-negative        "seed.*'-1'"                   decompress --seed -1 --out "$out/run"
 c seed-text            "seed.*'abc'"                  decompress --seed abc --out "$out/run"
 c seed-beyond-uint64   '18446744073709551616'         decompress --seed 18446744073709551616 --out "$out/run"

@@ -83,6 +83,39 @@ TEMPLATE_TEST_CASE_SIG("every accepted frictional state balances forces and torq
   }
 }
 
+TEST_CASE("with a commit interval, relaxations commit their springs in rounds and every "
+          "accepted state still balances and obeys Coulomb", "[friction][protocol]") {
+  auto config = small_config<2>(0.5, 3);
+  config.prep = "frictional";
+  config.commit_interval = 300;  // short, so that most relaxations commit
+  auto progress = prepare_decompression<2>(config);
+  long commits = 0, most = 0;
+  DecompressionHooks<2> hooks;
+  hooks.after_step = [&](const DecompressionProgress<2>& p, const TrialReport& trial) {
+    if (trial.outcome == TrialOutcome::Finished) return;
+    commits += trial.summary.spring_commits;
+    // Rounds of commit_interval evaluations: one commit after each but the last.
+    CHECK(trial.summary.spring_commits <= trial.summary.force_evals / config.commit_interval);
+    CHECK(trial.summary.force_evals <= config.minimiser.max_force_evals);
+    most = std::max(most, trial.summary.spring_commits);
+    if (trial.outcome == TrialOutcome::Accepted) check_frictional_state(p.jammed, config.minimiser);
+  };
+  check_frictional_state(progress.jammed, config.minimiser);
+  continue_decompression<2>(config, progress, hooks);
+  CHECK(commits > 0);
+  CHECK(most > 1);
+  // Without friction there are no springs to commit: the same run, bit for bit.
+  auto frictionless = small_config<2>(0.0, 3);
+  auto with_interval = frictionless;
+  with_interval.commit_interval = 300;
+  auto a = prepare_decompression<2>(frictionless);
+  auto b = prepare_decompression<2>(with_interval);
+  continue_decompression<2>(frictionless, a, {});
+  continue_decompression<2>(with_interval, b, {});
+  CHECK(a.jammed.positions == b.jammed.positions);
+  CHECK(a.force_evals == b.force_evals);
+}
+
 TEMPLATE_TEST_CASE_SIG("mu = 0 through the spring model gives the frictionless jamming point",
                        "[friction][protocol]", ((int D), D), 2, 3) {
   auto frictionless = small_config<D>(0.0, 2);
@@ -338,6 +371,22 @@ TEST_CASE("2D N = 1024, mu = 0.001, seed 1: FIRE and damped dynamics stall in th
   CHECK(at_phi_init.front().termination == minimise::Termination::Stalled);
   REQUIRE(at_phi_init.back().converged());
   check_frictional_state(progress.jammed, config.minimiser);
+}
+
+}  // namespace loosepack
+
+namespace loosepack {
+
+TEST_CASE("commit_interval is saved with the config; configs written before it read as 0",
+          "[friction][protocol][io]") {
+  DecompressionConfig config;
+  config.commit_interval = 50'000;
+  auto j = config_to_json(config);
+  CHECK(config_from_json(j).commit_interval == 50'000);
+  j.erase("commit_interval");
+  CHECK(config_from_json(j).commit_interval == 0);
+  j["commit_interval"] = -1;
+  CHECK_THROWS_WITH(config_from_json(j), Catch::Contains("commit interval must be >= 0, got -1"));
 }
 
 }  // namespace loosepack

@@ -320,6 +320,10 @@ Command add_decompress(CLI::App& app) {
                   fmt::format("Iterations without a new lowest residual before a minimisation "
                               "stalls (default {}; {} with friction)",
                               c.minimiser.stall_window, frictional_stall_window));
+  sub->add_option("--commit-interval", c.commit_interval,
+                  "With friction: commit the springs every K evaluations of a relaxation and go on "
+                  "from there (0: only at the end of each strain step)")
+      ->capture_default_str();
   sub->add_option("--resolution", c.resolution,
                   fmt::format("Smallest decompression step in phi (default {:g}; {:g} with friction)",
                               c.resolution, frictional_resolution));
@@ -340,7 +344,7 @@ Command add_decompress(CLI::App& app) {
     if (resuming) {
       for (const char* flag : {"--dim", "--n", "--mu", "--seed", "--phi-init", "--prep", "--history",
                                "--minimiser", "--kt-ratio", "--tol", "--max-evals", "--stall-window",
-                               "--resolution", "--out"})
+                               "--resolution", "--commit-interval", "--out"})
         if (sub->count(flag) > 0)
           throw InputError(fmt::format("--resume takes the run's settings from its checkpoint; "
                                        "do not pass {}", flag));

@@ -126,11 +126,13 @@ std::string Summary::brief_report() const {
       stalled_evals > 0
           ? fmt::format("{} stalled after {} force evaluations, then ", to_string(stalled_method), stalled_evals)
           : std::string();
+  const std::string commits =
+      spring_commits > 0 ? fmt::format(", {} spring commits", spring_commits) : std::string();
   return fmt::format(
-      "{}{}: {} after {} iterations ({} force evaluations), energy {:.10g}, "
+      "{}{}: {} after {} iterations ({} force evaluations{}), energy {:.10g}, "
       "max force {:.3e} (residual {:.3e}), {:.3f} s",
-      stalled, to_string(method), to_string(termination), iterations, force_evals, energy, max_force,
-      max_residual, wall_seconds);
+      stalled, to_string(method), to_string(termination), iterations, force_evals, commits, energy,
+      max_force, max_residual, wall_seconds);
 }
 
 namespace detail {

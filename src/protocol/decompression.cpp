@@ -47,6 +47,8 @@ bool DecompressionConfig::is_valid(std::string* why) const {
     return fail(fmt::format("prep step must lie in [resolution, prep range], got {}", prep_step));
   if (prep_max_evals < 1)
     return fail(fmt::format("prep max evals must be >= 1, got {}", prep_max_evals));
+  if (commit_interval < 0)
+    return fail(fmt::format("commit interval must be >= 0, got {}", commit_interval));
   if (!(step_fraction > 0.0 && step_fraction <= 1.0))
     return fail(fmt::format("step fraction must lie in (0, 1], got {}", step_fraction));
   if (!(unjammed_energy > 0.0 && std::isfinite(unjammed_energy)))
@@ -80,13 +82,15 @@ bool stalled(const minimise::Summary& s) {
          s.termination == minimise::Termination::LineSearchFailed;
 }
 
-// Relaxes p at fixed box with the tangential model T. The run stops early once the energy
-// falls below the unjamming threshold: the minimum it would reach lies lower still. With a
-// spring model the springs of the relaxed state are committed into the result. With
-// damped_on_stall, a minimisation that stalls (or whose line search fails) is continued by
-// damped dynamics from where it stopped, within the same budget and strain step.
+// Relaxes p at fixed box with the tangential model T, within budget evaluations. The run
+// stops early once the energy falls below the unjamming threshold: the minimum it would
+// reach lies lower still. With a spring model the springs of the relaxed state are committed
+// into the result. With damped_on_stall, a minimisation that stalls (or whose line search
+// fails) is continued by damped dynamics from where it stopped, within the same budget and
+// strain step.
 template <int D, class T>
-Relaxation<D> relax_with(Packing<D> p, const DecompressionConfig& config, bool damped_on_stall) {
+Relaxation<D> relax_once(Packing<D> p, const DecompressionConfig& config, long budget,
+                         bool damped_on_stall) {
   const auto start = std::chrono::steady_clock::now();
   System<D, T> system(p);
   Eigen::VectorXd x = System<D, T>::coordinates_of(p);
@@ -94,12 +98,14 @@ Relaxation<D> relax_with(Packing<D> p, const DecompressionConfig& config, bool d
   const minimise::Callback stop_when_unjammed = [threshold](const minimise::Progress& progress) {
     return progress.energy >= threshold;
   };
+  minimise::Options options = config.minimiser;
+  options.max_force_evals = budget;
   Relaxation<D> r;
-  r.summary = minimise::minimise(config.method, system, x, config.minimiser, stop_when_unjammed);
-  const long budget_left = config.minimiser.max_force_evals - r.summary.force_evals;
+  r.summary = minimise::minimise(config.method, system, x, options, stop_when_unjammed);
+  const long budget_left = budget - r.summary.force_evals;
   if (damped_on_stall && config.method != minimise::Method::Damped && budget_left > 0 &&
       stalled(r.summary)) {
-    minimise::Options rest = config.minimiser;
+    minimise::Options rest = options;
     rest.max_force_evals = budget_left;
     const minimise::Summary first = r.summary;
     r.summary = minimise::damped(system, x, rest, stop_when_unjammed);
@@ -116,6 +122,37 @@ Relaxation<D> relax_with(Packing<D> p, const DecompressionConfig& config, bool d
                r.measures.rattlers == p.size();
   r.packing = std::move(p);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+// relax_once within the budget of config. With springs and a commit_interval, in rounds of
+// that many evaluations: a round that runs out of its evaluations has its springs committed
+// and the next starts from its state. (Against springs committed at the start of a strain
+// step, a sliding contact has no stiffness along its slip and a contact formed within the
+// step none at all; committing gives both theirs.)
+template <int D, class T>
+Relaxation<D> relax_with(Packing<D> p, const DecompressionConfig& config, bool damped_on_stall) {
+  const long budget = config.minimiser.max_force_evals;
+  const long interval = T::has_springs ? config.commit_interval : 0;
+  if (interval <= 0 || interval >= budget)
+    return relax_once<D, T>(std::move(p), config, budget, damped_on_stall);
+  Relaxation<D> r = relax_once<D, T>(std::move(p), config, interval, damped_on_stall);
+  long evals = r.summary.force_evals, iterations = r.summary.iterations, commits = 0;
+  double seconds = r.seconds, minimiser_seconds = r.summary.wall_seconds;
+  while (r.summary.termination == minimise::Termination::BudgetExhausted && evals < budget) {
+    r = relax_once<D, T>(std::move(r.packing), config, std::min(interval, budget - evals),
+                         damped_on_stall);
+    ++commits;
+    evals += r.summary.force_evals;
+    iterations += r.summary.iterations;
+    seconds += r.seconds;
+    minimiser_seconds += r.summary.wall_seconds;
+  }
+  r.summary.force_evals = evals;
+  r.summary.iterations = iterations;
+  r.summary.wall_seconds = minimiser_seconds;
+  r.summary.spring_commits = commits;
+  r.seconds = seconds;
   return r;
 }
 

@@ -126,6 +126,9 @@ struct Summary {
   // evaluations (included in force_evals); 0 otherwise.
   Method stalled_method = Method::Fire;
   long stalled_evals = 0;
+  // Springs committed within the relaxation (DecompressionConfig::commit_interval); the
+  // counts above are those of all its parts.
+  long spring_commits = 0;
 
   bool converged() const { return termination == Termination::Converged; }
   std::string brief_report() const;

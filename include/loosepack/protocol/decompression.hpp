@@ -43,6 +43,9 @@ struct DecompressionConfig {
   double prep_range = 0.15;
   double prep_step = 5e-3;
   long prep_max_evals = 20'000;  // per intermediate relaxation of the frictional compression
+  // With friction: every commit_interval evaluations a relaxation commits its springs (a
+  // strain step of zero) and goes on from there within its budget; 0: never.
+  long commit_interval = 0;
   std::string history = "static";     // contact history: static, reset=K, none
   double resolution = 1e-6;       // smallest decompression step in phi
   double first_step = 1e-3;       // first decompression step
