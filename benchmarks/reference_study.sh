@@ -10,11 +10,10 @@
 #     1..SEEDS_EXTRA (z against phi per history);
 # then `loosepack aggregate` of all three into DEST, with provenance.json (commands, sessions,
 # machine, commits) and the figures.
-# The cheap settings run first, so that every table row and figure has runs behind it before
-# the hours-long small-mu runs take the cores: mu = 0 and mu >= 0.5 of all three sweeps, then
-# seed 1 of every mu (2D before 3D), which gives the small-mu power laws their points, then
-# mu = 0.1 and 0.2 (2D before 3D), then the rest. Each stage is the same sweep restricted by
-# --mu, --seeds and --scenes; its runs keep their names, so a later stage skips them.
+# Seed by seed: seed 1 of every setting of all three sweeps, then seed 2, and so on, so that
+# every table row and figure has runs behind it early and later seeds add the error bars.
+# Each stage is the same sweep restricted by --seeds; its runs keep their names, so a later
+# stage skips them.
 # Usage: benchmarks/reference_study.sh
 #   LOOSEPACK=binary (default build/loosepack), JOBS=k (default: all cores),
 #   SEEDS_EXTRA=k (default 2), OUT=folder of the runs (default data/reference/runs),
@@ -42,17 +41,11 @@ sweep() {  # sweep FOLDER ARGS...: exit 1 (runs that ended unresolved) is a resu
   fi
 }
 
-cheap=0,0.5,1,10
-sweep default --mu "$cheap"
-sweep histories --mu 1 --history reset=2,reset=8,none --seeds "$seeds_extra"
-sweep frictionless-prep --prep frictionless --seeds "$seeds_extra" --mu "$cheap"
-for scene in 2d-n1024 3d-n1024; do
-  sweep default --seeds 1 --scenes "$scene"
+for seed in $(seq 1 5); do
+  sweep default --seeds "$seed"
+  if [ "$seed" -le "$seeds_extra" ]; then
+    sweep histories --mu 1 --history reset=2,reset=8,none --seeds "$seed"
+    sweep frictionless-prep --prep frictionless --seeds "$seed"
+  fi
 done
-for scene in 2d-n1024 3d-n1024; do
-  sweep default --mu 0.1,0.2 --scenes "$scene"
-  sweep frictionless-prep --prep frictionless --seeds "$seeds_extra" --mu 0.1,0.2 --scenes "$scene"
-done
-sweep default
-sweep frictionless-prep --prep frictionless --seeds "$seeds_extra"
 "$bin" aggregate "$out/default" "$out/frictionless-prep" "$out/histories" --out "$dest"

@@ -29,6 +29,8 @@ code=$?
 # stall, unresolved (exit 1, said in summary.json); either way its outputs are complete.
 check '[ $code -eq 0 ] || { [ $code -eq 1 ] && grep -q "\"ending\": \"unresolved" "$run/summary.json"; }' \
   "frictional decompression exited $code"
+check 'grep -q "\"commit_interval\": 50000" "$run/run.json"' \
+  "frictional default commit interval not in run.json: $(grep commit_interval "$run/run.json")"
 for f in summary.json trace.csv jammed.json checkpoint.json force_fn.csv force_ft.csv zeta.csv; do
   check '[ -s "$run/$f" ]' "frictional run did not write $f"
 done

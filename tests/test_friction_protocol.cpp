@@ -29,6 +29,15 @@ DecompressionConfig small_config(double mu, std::uint64_t seed) {
   return c;
 }
 
+// The preparation's last relaxation, as the compression callback reports it.
+template <int D>
+std::pair<DecompressionProgress<D>, minimise::Summary> prepare_and_report(const DecompressionConfig& c) {
+  minimise::Summary last;
+  auto progress = prepare_decompression<D>(
+      c, [&](const PackingMeasures&, const minimise::Summary& s, long) { last = s; });
+  return {std::move(progress), last};
+}
+
 // Force and torque balance of every non-rattler, and the Coulomb bound of every contact, at
 // a committed state (rotations zero, springs as committed).
 template <int D>
@@ -88,7 +97,12 @@ TEST_CASE("with a commit interval, relaxations commit their springs in rounds an
   auto config = small_config<2>(0.5, 3);
   config.prep = "frictional";
   config.commit_interval = 300;  // short, so that most relaxations commit
-  auto progress = prepare_decompression<2>(config);
+  auto [progress, prep_last] = prepare_and_report<2>(config);
+  // The preparation's last relaxation is relaxed in rounds too.
+  INFO("preparation: " << prep_last.brief_report());
+  REQUIRE(prep_last.force_evals > config.commit_interval);
+  CHECK(prep_last.spring_commits >= 1);
+  CHECK(prep_last.spring_commits <= prep_last.force_evals / config.commit_interval);
   long commits = 0, most = 0;
   DecompressionHooks<2> hooks;
   hooks.after_step = [&](const DecompressionProgress<2>& p, const TrialReport& trial) {
@@ -265,19 +279,6 @@ TEST_CASE("the frictional preparation relaxes its last state with several trial 
 
 namespace loosepack {
 
-namespace {
-
-// The preparation's last relaxation, as the compression callback reports it.
-template <int D>
-std::pair<DecompressionProgress<D>, minimise::Summary> prepare_and_report(const DecompressionConfig& c) {
-  minimise::Summary last;
-  auto progress = prepare_decompression<D>(
-      c, [&](const PackingMeasures&, const minimise::Summary& s, long) { last = s; });
-  return {std::move(progress), last};
-}
-
-}  // namespace
-
 TEST_CASE("where FIRE stalls in the last relaxation of the frictional preparation, damped dynamics "
           "converges it", "[friction][protocol]") {
   auto config = small_config<2>(0.01, 1);
@@ -318,21 +319,21 @@ TEST_CASE("where damped dynamics stalls too, the preparation commits its springs
   // after 20 iterations without a new best residual.
   config.minimiser.fire_n_negative_max = 1;
   config.minimiser.stall_window = 20;
-  std::vector<minimise::Summary> at_phi_init;
+  REQUIRE(config.commit_interval == 0);  // so that every commit follows a stall
+  int at_phi_init = 0;
+  minimise::Summary last;
   long total = 0;
   const auto progress = prepare_decompression<2>(config, [&](const PackingMeasures& m, const minimise::Summary& s, long evals) {
-    if (std::abs(m.phi - config.phi_init) < 1e-12) at_phi_init.push_back(s);
+    if (std::abs(m.phi - config.phi_init) < 1e-12) ++at_phi_init;
+    last = s;
     total = evals;
   });
-  REQUIRE(at_phi_init.size() >= 2);
-  for (std::size_t k = 0; k + 1 < at_phi_init.size(); ++k) {
-    INFO("relaxation " << k << ": " << at_phi_init[k].brief_report());
-    CHECK(at_phi_init[k].termination == minimise::Termination::Stalled);
-  }
-  REQUIRE(at_phi_init.back().converged());
-  long final_evals = 0;
-  for (const auto& s : at_phi_init) final_evals += s.force_evals;
-  CHECK(final_evals <= prep_final_budget_factor * config.minimiser.max_force_evals);
+  INFO(last.brief_report());
+  CHECK(at_phi_init == 1);  // the commits are rounds of one relaxation
+  CHECK(last.spring_commits >= 1);
+  REQUIRE(last.converged());
+  CHECK(last.force_evals <= prep_final_budget_factor * config.minimiser.max_force_evals);
+  CHECK(progress.trace.front().force_evals == last.force_evals);
   CHECK(progress.force_evals == total);
   check_frictional_state(progress.jammed, config.minimiser);
 }
@@ -343,6 +344,7 @@ TEST_CASE("2D N = 1024, mu = 0.01, seed 1: FIRE stalls in the preparation, dampe
   // alone this preparation fails (stalled after 208,334 evaluations at residual 5.5e-6).
   auto config = test::frictional_config(2, 1024, 0.01, 1);
   config.prep = "frictional";
+  config.commit_interval = 0;  // the stall remedies alone
   const auto [progress, last] = prepare_and_report<2>(config);
   INFO(last.brief_report());
   CHECK(last.stalled_evals > 0);
@@ -361,15 +363,11 @@ TEST_CASE("2D N = 1024, mu = 0.001, seed 1: FIRE and damped dynamics stall in th
   // 1.2e-5, with FIRE alone too (4e6 evaluations).
   auto config = test::frictional_config(2, 1024, 0.001, 1);
   config.prep = "frictional";
-  std::vector<minimise::Summary> at_phi_init;
-  const auto progress = prepare_decompression<2>(config, [&](const PackingMeasures& m, const minimise::Summary& s, long) {
-    if (std::abs(m.phi - config.phi_init) < 1e-12) at_phi_init.push_back(s);
-  });
-  REQUIRE(at_phi_init.size() >= 2);
-  INFO(at_phi_init.front().brief_report());
-  CHECK(at_phi_init.front().stalled_evals > 0);
-  CHECK(at_phi_init.front().termination == minimise::Termination::Stalled);
-  REQUIRE(at_phi_init.back().converged());
+  config.commit_interval = 0;  // so that every commit follows a stall of both methods
+  const auto [progress, last] = prepare_and_report<2>(config);
+  INFO(last.brief_report());
+  CHECK(last.spring_commits >= 1);
+  REQUIRE(last.converged());
   check_frictional_state(progress.jammed, config.minimiser);
 }
 

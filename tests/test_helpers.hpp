@@ -24,6 +24,7 @@ inline DecompressionConfig frictional_config(int dim, int n, double mu, std::uin
   c.resolution = frictional_resolution;
   c.minimiser.max_force_evals = frictional_max_force_evals;
   c.minimiser.stall_window = frictional_stall_window;
+  c.commit_interval = frictional_commit_interval;
   return c;
 }
 

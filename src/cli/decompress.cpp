@@ -321,9 +321,9 @@ Command add_decompress(CLI::App& app) {
                               "stalls (default {}; {} with friction)",
                               c.minimiser.stall_window, frictional_stall_window));
   sub->add_option("--commit-interval", c.commit_interval,
-                  "With friction: commit the springs every K evaluations of a relaxation and go on "
-                  "from there (0: only at the end of each strain step)")
-      ->capture_default_str();
+                  fmt::format("With friction: commit the springs every K evaluations of a relaxation "
+                              "and go on from there (default {}; 0: only at the end of each strain step)",
+                              frictional_commit_interval));
   sub->add_option("--resolution", c.resolution,
                   fmt::format("Smallest decompression step in phi (default {:g}; {:g} with friction)",
                               c.resolution, frictional_resolution));
@@ -376,6 +376,7 @@ Command add_decompress(CLI::App& app) {
         if (sub->count("--resolution") == 0) config.resolution = frictional_resolution;
         if (sub->count("--max-evals") == 0) config.minimiser.max_force_evals = frictional_max_force_evals;
         if (sub->count("--stall-window") == 0) config.minimiser.stall_window = frictional_stall_window;
+        if (sub->count("--commit-interval") == 0) config.commit_interval = frictional_commit_interval;
       }
       // CG and L-BFGS search along an energy; frictional forces are not its gradient
       // (sliding contacts, springs carried between tangent planes), and their line searches

@@ -125,23 +125,37 @@ Relaxation<D> relax_once(Packing<D> p, const DecompressionConfig& config, long b
   return r;
 }
 
-// relax_once within the budget of config. With springs and a commit_interval, in rounds of
-// that many evaluations: a round that runs out of its evaluations has its springs committed
-// and the next starts from its state. (Against springs committed at the start of a strain
-// step, a sliding contact has no stiffness along its slip and a contact formed within the
-// step none at all; committing gives both theirs.)
+// What a relaxation with springs does where a minimisation stops short of balance.
+struct Remedies {
+  bool damped_on_stall = false;  // continue a stalled minimisation by damped dynamics
+  bool commit_on_stall = false;  // then commit the springs and relax again
+};
+
+// relax_once within the budget of config, in rounds. With springs, a round ends after
+// commit_interval evaluations (if set) or, with commit_on_stall, where it stalls; its
+// springs are committed and the next round starts from its state, within what is left of
+// the budget. (Against springs committed at the start of a strain step, a sliding contact
+// has no stiffness along its slip and a contact formed within the step none at all;
+// committing gives both theirs. Without it a chain of particles held by sticking springs
+// and driven by one sliding contact can turn without end: 2D N = 1024, mu = 0.001, seed 1,
+// residual 1.2e-5 over 4e6 evaluations.)
 template <int D, class T>
-Relaxation<D> relax_with(Packing<D> p, const DecompressionConfig& config, bool damped_on_stall) {
+Relaxation<D> relax_with(Packing<D> p, const DecompressionConfig& config, Remedies remedies) {
   const long budget = config.minimiser.max_force_evals;
   const long interval = T::has_springs ? config.commit_interval : 0;
-  if (interval <= 0 || interval >= budget)
-    return relax_once<D, T>(std::move(p), config, budget, damped_on_stall);
-  Relaxation<D> r = relax_once<D, T>(std::move(p), config, interval, damped_on_stall);
+  const bool commit_on_stall = T::has_springs && remedies.commit_on_stall;
+  const auto round_budget = [&](long evals) {
+    return interval > 0 ? std::min(interval, budget - evals) : budget - evals;
+  };
+  Relaxation<D> r = relax_once<D, T>(std::move(p), config, round_budget(0), remedies.damped_on_stall);
   long evals = r.summary.force_evals, iterations = r.summary.iterations, commits = 0;
   double seconds = r.seconds, minimiser_seconds = r.summary.wall_seconds;
-  while (r.summary.termination == minimise::Termination::BudgetExhausted && evals < budget) {
-    r = relax_once<D, T>(std::move(r.packing), config, std::min(interval, budget - evals),
-                         damped_on_stall);
+  const auto round_cut_short = [&] {
+    return (interval > 0 && r.summary.termination == minimise::Termination::BudgetExhausted) ||
+           (commit_on_stall && !r.unjammed && stalled(r.summary));
+  };
+  while (evals < budget && round_cut_short()) {
+    r = relax_once<D, T>(std::move(r.packing), config, round_budget(evals), remedies.damped_on_stall);
     ++commits;
     evals += r.summary.force_evals;
     iterations += r.summary.iterations;
@@ -159,10 +173,10 @@ Relaxation<D> relax_with(Packing<D> p, const DecompressionConfig& config, bool d
 // The spring model wherever friction is on (or forced, to test its code path at mu = 0).
 template <int D>
 Relaxation<D> relax(Packing<D> p, const DecompressionConfig& config, bool friction_on,
-                    bool damped_on_stall = false) {
+                    Remedies remedies = {}) {
   if (friction_on && (config.mu > 0.0 || config.spring_model_at_zero_mu))
-    return relax_with<D, SpringTangential>(std::move(p), config, damped_on_stall);
-  return relax_with<D, NoTangential>(std::move(p), config, damped_on_stall);
+    return relax_with<D, SpringTangential>(std::move(p), config, remedies);
+  return relax_with<D, NoTangential>(std::move(p), config, remedies);
 }
 
 template <int D>
@@ -212,15 +226,6 @@ Relaxation<D> compress_with_friction(const DecompressionConfig& config, Packing<
   intermediate.minimiser.stall_window = std::min(config.minimiser.stall_window, config.prep_max_evals);
   DecompressionConfig final_relaxation = config;
   final_relaxation.minimiser.max_force_evals = prep_final_budget_factor * config.minimiser.max_force_evals;
-  // Counts a relaxation of the compression and reports it; a divergence ends the run.
-  const auto account = [&](const Relaxation<D>& step) {
-    force_evals += step.summary.force_evals;
-    seconds += step.seconds;
-    if (step.summary.termination == minimise::Termination::Diverged)
-      throw RunError(fmt::format("the frictional compression diverged at phi = {}: {}",
-                                 step.measures.phi, step.summary.brief_report()));
-    if (on_step) on_step(step.measures, step.summary, force_evals);
-  };
   for (bool last = false; !last;) {
     Packing<D> trial = r.packing;
     double phi = packing_fraction(trial) + config.prep_step;
@@ -228,25 +233,18 @@ Relaxation<D> compress_with_friction(const DecompressionConfig& config, Packing<
     last = phi > config.phi_init - 0.5 * config.prep_step;
     if (last) phi = config.phi_init;
     scale_to_packing_fraction(trial, phi);
-    // Only the last relaxation must converge; where FIRE stalls there (2D mu = 0.01 and 3D
-    // mu = 0.001, seed 1) damped dynamics takes over. The decompression's trials stay
-    // FIRE-only, so that runs already made with them stay comparable.
-    r = relax(std::move(trial), last ? final_relaxation : intermediate, true, last);
-    account(r);
-    // Where damped dynamics stalls too, the stall can come from the contacts that formed
-    // within the step: they carry no spring yet, so no tangential stiffness, and a chain of
-    // particles held together by sticking springs and driven by a sliding contact turns
-    // without end (2D N = 1024, mu = 0.001, seed 1: residual 1.2e-5, unchanged over 4e6
-    // evaluations). Committing the springs, a strain step of zero, gives those contacts
-    // theirs; the state is relaxed again with what is left of the budget.
-    for (long used = r.summary.force_evals; last && !r.unjammed && stalled(r.summary) &&
-                                            used < final_relaxation.minimiser.max_force_evals;
-         used += r.summary.force_evals) {
-      DecompressionConfig rest = final_relaxation;
-      rest.minimiser.max_force_evals = final_relaxation.minimiser.max_force_evals - used;
-      r = relax(std::move(r.packing), rest, true, true);
-      account(r);
-    }
+    // Only the last relaxation must converge. Where FIRE stalls there (2D mu = 0.01 and 3D
+    // mu = 0.001, seed 1) damped dynamics takes over, and where that stalls too the springs
+    // are committed and the state relaxed again. The decompression's trials stay FIRE-only,
+    // so that runs already made with them stay comparable.
+    const Remedies remedies{last, last};
+    r = relax(std::move(trial), last ? final_relaxation : intermediate, true, remedies);
+    force_evals += r.summary.force_evals;
+    seconds += r.seconds;
+    if (r.summary.termination == minimise::Termination::Diverged)
+      throw RunError(fmt::format("the frictional compression diverged at phi = {}: {}",
+                                 r.measures.phi, r.summary.brief_report()));
+    if (on_step) on_step(r.measures, r.summary, force_evals);
   }
   return r;
 }

@@ -27,6 +27,11 @@ inline double default_phi_init(int dim) { return dim == 2 ? 0.86 : 0.65; }
 inline constexpr double frictional_resolution = 1e-5;
 inline constexpr long frictional_max_force_evals = 500'000;
 inline constexpr long frictional_stall_window = 50'000;
+// Springs committed every this many evaluations of a frictional relaxation: with the
+// springs of the step's start alone, most trials that failed stalled or ran out of budget
+// (3D N = 1024, mu = 0.1, seed 1: 28 failed trials and 1.9e7 evaluations without, none and
+// 1.4e6 with).
+inline constexpr long frictional_commit_interval = 50'000;
 // The budget of the frictional preparation's relaxation at phi_init, in trial budgets.
 inline constexpr long prep_final_budget_factor = 8;
 
