@@ -100,6 +100,7 @@ c analyse-zero-tol     'zero-tol'                     analyse "$in/pair.json" --
 c export-xyz-proc      '--xyz /proc/o.xyz'            export "$in/pair.json" --xyz /proc/o.xyz
 c export-no-xyz        '--xyz'                        export "$in/pair.json"
 c bench-out-proc       '/proc/bench'                  bench --quick --out /proc/bench
+c sweep-commit-neg     'commit interval must be >= 0, got -2' sweep --commit-interval -2 --out "$out/sw" --tasks -
 
 # --- state files (the reader is varied: minimise, analyse, export) -----------------------
 c state-missing-file   'missing.json: no such file'   minimise "$in/missing.json" --out "$out/o.json"

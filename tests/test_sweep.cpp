@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <set>
 
 #include <catch2/catch.hpp>
@@ -41,6 +43,30 @@ TEST_CASE("a sweep plan lists every run once, seed by seed, and refuses bad sett
   CHECK_THROWS_AS(tasks_of(plan, "/tmp"), InputError);
   plan.histories = {};
   CHECK_THROWS_AS(tasks_of(plan, "/tmp"), InputError);
+}
+
+TEST_CASE("a sweep passes its commit interval to the frictional runs only", "[sweep]") {
+  const auto has_interval = [](const Task& t, const std::string& k) {
+    const auto at = std::find(t.args.begin(), t.args.end(), "--commit-interval");
+    return at != t.args.end() && std::next(at) != t.args.end() && *std::next(at) == k;
+  };
+  const auto mentions_interval = [](const Task& t) {
+    return std::find(t.args.begin(), t.args.end(), "--commit-interval") != t.args.end();
+  };
+  Plan plan;
+  plan.mus = {0.0, 0.5};
+  plan.seeds = {1};
+  for (const auto& t : tasks_of(plan, "/tmp")) CHECK_FALSE(mentions_interval(t));
+  plan.commit_interval = 0;
+  for (const auto& t : tasks_of(plan, "/tmp")) {
+    INFO(t.name);
+    if (t.name.find("-mu0-") != std::string::npos)
+      CHECK_FALSE(mentions_interval(t));
+    else
+      CHECK(has_interval(t, "0"));
+  }
+  plan.commit_interval = -3;
+  CHECK_THROWS_WITH(tasks_of(plan, "/tmp"), Catch::Contains("commit interval must be >= 0, got -3"));
 }
 
 TEST_CASE("mean and standard error over seeds", "[sweep]") {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <algorithm>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -34,6 +35,7 @@ struct SweepArgs {
   std::vector<std::string> scenes{"3d-n1024", "2d-n1024"};
   std::vector<std::string> preps{"frictional"};
   std::vector<std::string> histories{"static"};
+  std::optional<long> commit_interval;
   int jobs = 0;
   double record_every = 60.0;  // seconds between rewrites of sweep.json while runs are in flight
   std::string out = "runs/sweep";
@@ -55,6 +57,7 @@ sweep::Plan plan_of(const SweepArgs& a) {
   for (const auto& s : a.scenes) plan.scenes.push_back(sweep::parse_scene(s));
   plan.preps = a.preps;
   plan.histories = a.histories;
+  plan.commit_interval = a.commit_interval;
   return plan;
 }
 
@@ -162,6 +165,8 @@ Command add_sweep(CLI::App& app) {
   sub->add_option("--scenes", a.scenes, "Scenes: 3d-nN (monodisperse), 2d-nN (bidisperse 1:1.4)")->delimiter(',')->capture_default_str();
   sub->add_option("--prep", a.preps, "Preparations: frictional, frictionless")->delimiter(',')->capture_default_str();
   sub->add_option("--history", a.histories, "Histories: static, reset=K, none")->delimiter(',')->capture_default_str();
+  sub->add_option("--commit-interval", a.commit_interval,
+                  "decompress --commit-interval of the frictional runs (default: decompress's)");
   sub->add_option("--jobs", a.jobs, "Runs in parallel (default: all cores)");
   sub->add_option("--out", a.out, "Folder of the run folders")->capture_default_str();
   sub->add_option("--tasks", a.tasks_file,

@@ -58,6 +58,7 @@ std::vector<Task> tasks_of(const Plan& plan, const std::filesystem::path& out) {
             c.phi_init = default_phi_init(scene.dim);
             c.prep = prep;
             c.history = history;
+            if (plan.commit_interval) c.commit_interval = *plan.commit_interval;
             std::string why;
             if (!c.is_valid(&why)) throw InputError(why);
             if (seed < 1) throw InputError("seeds must be >= 1");
@@ -76,6 +77,8 @@ std::vector<Task> tasks_of(const Plan& plan, const std::filesystem::path& out) {
     t.args = {"decompress", "--dim", std::to_string(k.scene.dim), "--n", std::to_string(k.scene.n),
               "--mu", fmt::format("{:g}", k.mu), "--seed", std::to_string(k.seed), "--prep", k.prep,
               "--history", k.history, "--out", t.folder.string(), "--continue"};
+    if (plan.commit_interval && k.mu > 0.0)
+      t.args.insert(t.args.end(), {"--commit-interval", std::to_string(*plan.commit_interval)});
     tasks.push_back(std::move(t));
   }
   std::set<std::string> names;

@@ -3,6 +3,7 @@
 // histories, each one `loosepack decompress` run in its own folder.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ struct Plan {
   std::vector<Scene> scenes{{3, 1024}, {2, 1024}};
   std::vector<std::string> preps{"frictional"};
   std::vector<std::string> histories{"static"};
+  // decompress --commit-interval of the frictional runs; unset: decompress's default. (The
+  // run names do not carry it: a folder holding a run with another interval is refused.)
+  std::optional<long> commit_interval;
 };
 
 // One decompression: its folder and the arguments after the executable. The arguments
