@@ -67,6 +67,8 @@ void time_evaluations(benchmark::State& state, const Packing<D>& p) {
   state.counters["candidates_per_particle"] = static_cast<double>(list.candidates().size()) / n;
   state.counters["pairs_per_particle"] = static_cast<double>(list.pairs().size()) / n;
   state.counters["list_builds"] = static_cast<double>(list.builds());
+  if constexpr (S::frictional_model)
+    state.counters["sliding_per_particle"] = static_cast<double>(system.sliding_contacts()) / n;
 }
 
 template <int D>
@@ -79,14 +81,33 @@ void force_evaluation_relaxed(benchmark::State& state) {
   time_evaluations<D>(state, relaxed_scene<D>(static_cast<int>(state.range(0))));
 }
 
-// No spring is committed, so the springs are the tangential displacements of the 1e-7
-// nudge and none slides: this times the sticking branch, that of most contacts.
+// The relaxed scene with friction and a committed spring on every contact: springs made
+// at zero, then loaded by a random move of 1e-3 (positions and rotations) and committed
+// again, so that the pair loop transports and projects real springs. A contact without a
+// committed spring skips all of that and would time only the normal force.
 template <int D>
-void force_evaluation_frictional(benchmark::State& state) {
-  Packing<D> p = relaxed_scene<D>(static_cast<int>(state.range(0)));
+Packing<D> sprung_scene(int n) {
+  using S = System<D, SpringTangential>;
+  Packing<D> p = relaxed_scene<D>(n);
   p.mu = 1.0;
   p.kt = p.kn;
+  S(p).store_state(S::coordinates_of(p), p);
+  S system(p);
+  Eigen::VectorXd x = S::coordinates_of(p);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> step(0.0, 1e-3);
+  for (Eigen::Index k = 0; k < x.size(); ++k) x[k] += step(rng);
+  system.store_state(x, p);
+  return p;
+}
+
+// Evaluations at the committed state and 1e-7 from it: the springs are the transported
+// committed ones, mostly sticking, as near the end of a minimisation.
+template <int D>
+void force_evaluation_frictional(benchmark::State& state) {
+  const Packing<D> p = sprung_scene<D>(static_cast<int>(state.range(0)));
   time_evaluations<D, SpringTangential>(state, p);
+  state.counters["springs_per_particle"] = static_cast<double>(p.springs.size()) / p.size();
 }
 
 template <int D>

@@ -76,9 +76,11 @@ struct TangentialForce {
 };
 
 // The trial spring T(xi_0) + du_t of a contact with normal n (from j to i), relative
-// contact-point displacement du since the step started, projected onto the cone.
+// contact-point displacement du since the step started, projected onto the cone. Inlined
+// into the pair loop, where a call returning the struct through memory kept the square
+// roots of successive contacts from overlapping.
 template <int D>
-inline TangentialForce<D> tangential_force(const Vec<D>& xi0, const Vec<D>& du, const Vec<D>& n,
+[[gnu::always_inline]] inline TangentialForce<D> tangential_force(const Vec<D>& xi0, const Vec<D>& du, const Vec<D>& n,
                                            double kt, double mu, double fn) {
   TangentialForce<D> t;
   t.spring = transport_spring(xi0, n) + (du - du.dot(n) * n);
