@@ -1,10 +1,13 @@
 // The spring model of one contact (DESIGN.md section 2): elastic loading, Coulomb slip,
-// hysteresis, rolling, rigid rotation, and the forces as a gradient with n held fixed.
+// hysteresis, rolling, rigid rotation, and the forces as a gradient with n held fixed; and
+// the batched force loop of a whole packing against its contacts taken one at a time.
+#include <algorithm>
 #include <cmath>
 
 #include <catch2/catch.hpp>
 
 #include "loosepack/energy/system.hpp"
+#include "test_helpers.hpp"
 
 namespace loosepack {
 namespace {
@@ -265,6 +268,54 @@ TEMPLATE_TEST_CASE_SIG("a contact that forms within a step carries no tangential
   c = next.contacts(y);
   REQUIRE(c.size() == 1);
   CHECK(c[0].tangential_force.norm() == Approx(p.kt * 1e-4).epsilon(1e-3));
+}
+
+// The force loop takes the contacts in batches (tangential_forces) while contacts() takes
+// them one at a time: over a packing with many batches, sticking, sliding and spring-less
+// contacts, both must give the same forces, torques, sliding count and elastic energy.
+TEMPLATE_TEST_CASE_SIG("the batched force loop agrees with the contacts taken one at a time",
+                       "[friction]", ((int D), D), 2, 3) {
+  Packing<D> p = test::random_scene<D>(96, D == 3 ? 0.62 : 0.84, 5);
+  p.mu = 0.3;
+  p.kt = 0.8;
+  const auto moved = [](Eigen::VectorXd x, double size, double seed) {
+    for (Eigen::Index k = 0; k < x.size(); ++k) x[k] += size * std::sin(seed + 1.7 * k);
+    return x;
+  };
+  // Springs loaded by a move and committed, every third one then set to zero (nothing to
+  // transport); the evaluated state a larger move away, where new contacts form.
+  Friction<D>(p).store_state(moved(Friction<D>::coordinates_of(p), 2e-3, 1.0), p);
+  for (std::size_t k = 0; k < p.springs.size(); k += 3) p.springs[k].spring.setZero();
+
+  Friction<D> system(p);
+  const int n = p.size();
+  const Eigen::VectorXd x = moved(Friction<D>::coordinates_of(p), 1e-2, 2.0);
+  Eigen::VectorXd f;
+  system.evaluate(x, f);
+  const auto contacts = system.contacts(x);
+  REQUIRE(contacts.size() > 3 * tangential_batch);
+
+  Eigen::VectorXd expected = Eigen::VectorXd::Zero(f.size());
+  double elastic = 0.0, largest = 0.0;
+  int sliding = 0, spring_less = 0;
+  for (const auto& c : contacts) {
+    const Vec<D> fi = c.normal_force * c.normal + c.tangential_force;
+    expected.template segment<D>(position_of<D>(c.i)) += fi;
+    expected.template segment<D>(position_of<D>(c.j)) -= fi;
+    const Rot<D> g = -normal_cross(c.normal, c.tangential_force);
+    expected.template segment<R<D>>(rotation_of<D>(c.i, n)) += g;
+    expected.template segment<R<D>>(rotation_of<D>(c.j, n)) += g;
+    elastic += 0.5 * c.normal_force * c.overlap + 0.5 * p.kt * c.spring.squaredNorm();
+    largest = std::max(largest, c.normal_force);
+    sliding += c.sliding ? 1 : 0;
+    spring_less += c.spring.squaredNorm() == 0.0 ? 1 : 0;
+  }
+  CHECK(sliding > 0);
+  CHECK(sliding < static_cast<int>(contacts.size()) - spring_less);
+  CHECK(spring_less > 0);
+  CHECK((f - expected).cwiseAbs().maxCoeff() <= 1e-13 * largest);
+  CHECK(system.sliding_contacts() == sliding);
+  CHECK(system.totals().energy == Approx(elastic).epsilon(1e-12));
 }
 
 TEST_CASE("frictionless systems carry no rotations and no spring state", "[friction]") {

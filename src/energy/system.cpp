@@ -366,32 +366,72 @@ double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) 
   return energy;
 }
 
+// A pair that was not in contact when the step started has no spring yet: it forms within
+// the step and is created at zero when the step is committed. (Giving it the relative
+// displacement since the step started instead, which predates the contact, sets FIRE and
+// steepest descent on limit cycles in 3D packings at mu = 1.)
+template <int D, class T>
+Vec<D> System<D, T>::contact_displacement(int a, int b, const Vec<D>& n) const
+  requires(T::has_springs)
+{
+  // Clang 14 instantiates this for System<D> too (explicit instantiation ignores the
+  // constraint), so the bodies are guarded once more.
+  if constexpr (T::has_springs) {
+    constexpr int R = rotation_dofs<D>;
+    using ConstRotMap = Eigen::Map<const Rot<D>>;
+    const SpringState<D>& s = springs_;
+    const double* q = s.rotation.data();
+    return (Eigen::Map<const Vec<D>>(internal_[a].x) - s.reference[a]) -
+           (Eigen::Map<const Vec<D>>(internal_[b].x) - s.reference[b]) -
+           rotation_cross(Rot<D>(ConstRotMap(q + R * a) + ConstRotMap(q + R * b)), n);
+  } else {
+    return Vec<D>::Zero();
+  }
+}
+
 // The tangential state of the contact at list position index (internal a < b, normal n)
-// at the current coordinates. A pair that was not in contact when the step started has
-// no spring yet: it forms within the step and is created at zero when the step is
-// committed. (Giving it the relative displacement since the step started instead, which
-// predates the contact, sets FIRE and steepest descent on limit cycles in 3D packings at
-// mu = 1.)
+// at the current coordinates.
 template <int D, class T>
 TangentialForce<D> System<D, T>::contact_tangential(int index, int a, int b, const Vec<D>& n,
                                                     double fn) const
   requires(T::has_springs)
 {
-  // Clang 14 instantiates this for System<D> too (explicit instantiation ignores the
-  // constraint), so the body is guarded once more.
   if constexpr (T::has_springs) {
     const SpringState<D>& s = springs_;
     const int slot = s.slot[static_cast<std::size_t>(index)];
     if (slot < 0) return {};
-    constexpr int R = rotation_dofs<D>;
-    using ConstRotMap = Eigen::Map<const Rot<D>>;
-    const double* q = s.rotation.data();
-    const Vec<D> du = (Eigen::Map<const Vec<D>>(internal_[a].x) - s.reference[a]) -
-                      (Eigen::Map<const Vec<D>>(internal_[b].x) - s.reference[b]) -
-                      rotation_cross(Rot<D>(ConstRotMap(q + R * a) + ConstRotMap(q + R * b)), n);
-    return tangential_force<D>(s.committed[static_cast<std::size_t>(slot)].xi, du, n, s.kt, s.mu, fn);
+    return tangential_force<D>(s.committed[static_cast<std::size_t>(slot)].xi,
+                               contact_displacement(a, b, n), n, s.kt, s.mu, fn);
   } else {
     return {};
+  }
+}
+
+template <int D, class T>
+void System<D, T>::add_to_batch(ContactBatch& batch, int index, int a, int b, const Vec<D>& n,
+                                double dist, double overlap, double fn) const
+  requires(T::has_springs)
+{
+  if constexpr (T::has_springs) {
+    const SpringState<D>& s = springs_;
+    const int slot = s.slot[static_cast<std::size_t>(index)];
+    const int k = batch.count++;
+    batch.a[k] = a;
+    batch.b[k] = b;
+    batch.n[k] = n;
+    batch.dist[k] = dist;
+    batch.overlap[k] = overlap;
+    batch.fn[k] = fn;
+    batch.sprung[k] = slot >= 0;
+    if (slot >= 0) {
+      batch.xi0[k] = s.committed[static_cast<std::size_t>(slot)].xi;
+      batch.du[k] = contact_displacement(a, b, n);
+    } else {
+      batch.xi0[k].setZero();
+      batch.du[k].setZero();
+    }
+  } else {
+    (void)batch, (void)index, (void)a, (void)b, (void)n, (void)dist, (void)overlap, (void)fn;
   }
 }
 
@@ -417,26 +457,41 @@ double System<D, T>::evaluate_frictional(const Eigen::VectorXd& x, Eigen::Vector
     double* torque = s.torque.data();
     const HarmonicNormal normal = normal_;
     const double kt = s.kt, mu = s.mu;
+    // In batches: the tangential states of a batch together, then its forces and sums in
+    // list order (so the sums are those of a loop contact by contact).
+    ContactBatch batch;
+    auto flush = [&] {
+      tangential_forces<D>(batch.count, batch.xi0, batch.du, batch.n, batch.fn, kt, mu, batch.t);
+      for (int k = 0; k < batch.count; ++k)
+        if (!batch.sprung[k]) batch.t[k] = {};
+      for (int k = 0; k < batch.count; ++k) {
+        const int a = batch.a[k], b = batch.b[k];
+        const Vec<D>& n = batch.n[k];
+        const double fn = batch.fn[k];
+        const TangentialForce<D>& t = batch.t[k];
+        const Vec<D> fa = fn * n + t.force;
+        Eigen::Map<Vec<D>>(f + force_stride * a) += fa;
+        Eigen::Map<Vec<D>>(f + force_stride * b) -= fa;
+        // tau_i / R_i = tau_j / R_j = -n x f_t.
+        const Rot<D> g = -normal_cross(n, t.force);
+        RotMap(torque + R * a) += g;
+        RotMap(torque + R * b) += g;
+        const double e_normal = normal.energy(batch.overlap[k]);
+        potential += e_normal + spring_potential(kt, t.trial_length, mu * fn, t.sliding);
+        elastic += e_normal + 0.5 * kt * t.spring.squaredNorm();
+        virial += fn * batch.dist[k];
+        sum_fn += fn;
+        ++contacts;
+        sliding += t.sliding ? 1 : 0;
+      }
+      batch.count = 0;
+    };
     for_each_contact(x, [&](int index, const CompactPair& pair, const Vec<D>& n, double dist,
                             double overlap) {
-      const int a = pair.i, b = pair.j;
-      const double fn = normal.force(overlap);
-      const TangentialForce<D> t = contact_tangential(index, a, b, n, fn);
-      const Vec<D> fa = fn * n + t.force;
-      Eigen::Map<Vec<D>>(f + force_stride * a) += fa;
-      Eigen::Map<Vec<D>>(f + force_stride * b) -= fa;
-      // tau_i / R_i = tau_j / R_j = -n x f_t.
-      const Rot<D> g = -normal_cross(n, t.force);
-      RotMap(torque + R * a) += g;
-      RotMap(torque + R * b) += g;
-      const double e_normal = normal.energy(overlap);
-      potential += e_normal + spring_potential(kt, t.trial_length, mu * fn, t.sliding);
-      elastic += e_normal + 0.5 * kt * t.spring.squaredNorm();
-      virial += fn * dist;
-      sum_fn += fn;
-      ++contacts;
-      sliding += t.sliding ? 1 : 0;
+      add_to_batch(batch, index, pair.i, pair.j, n, dist, overlap, normal.force(overlap));
+      if (batch.count == tangential_batch) flush();
     });
+    flush();
     double* out = force.data();
     double* out_rot = out + static_cast<std::ptrdiff_t>(D) * particles_;
     for (int p = 0; p < particles_; ++p) {

@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include "loosepack/core/packed_math.hpp"
 #include "loosepack/core/vec.hpp"
 
 namespace loosepack {
@@ -24,18 +25,6 @@ struct SpringTangential {
   static constexpr bool has_springs = true;
   static constexpr bool has_rotations = true;
 };
-
-// The committed spring xi_0 carried onto the tangent plane of normal n: its normal part
-// removed and the rest rescaled to the old length (zero if nothing is left).
-template <int D>
-inline Vec<D> transport_spring(const Vec<D>& xi0, const Vec<D>& n) {
-  const double length2 = xi0.squaredNorm();
-  if (length2 == 0.0) return Vec<D>::Zero();
-  const Vec<D> in_plane = xi0 - xi0.dot(n) * n;
-  const double in_plane2 = in_plane.squaredNorm();
-  if (in_plane2 == 0.0) return Vec<D>::Zero();
-  return in_plane * std::sqrt(length2 / in_plane2);
-}
 
 // w x n for a rotation w (a 3-vector in 3D, a scalar about z in 2D).
 inline Vec<3> rotation_cross(const Vec<3>& w, const Vec<3>& n) { return w.cross(n); }
@@ -75,18 +64,48 @@ struct TangentialForce {
   bool sliding = false;
 };
 
-// The trial spring T(xi_0) + du_t of a contact with normal n (from j to i), relative
-// contact-point displacement du since the step started, projected onto the cone. Inlined
-// into the pair loop, where a call returning the struct through memory kept the square
-// roots of successive contacts from overlapping.
+// Contacts handed to tangential_forces at once: enough for the square roots and divisions
+// of successive contacts to overlap, few enough for the arrays to stay in L1.
+inline constexpr int tangential_batch = 32;
+
+// The trial springs T(xi_0) + du_t of count <= tangential_batch contacts, each from its
+// committed spring xi0, normal n (from j to i) and relative contact-point displacement du
+// since the step started, projected onto the cone. T carries xi_0 onto the tangent plane:
+// its normal part removed and the rest rescaled to the old length (zero if nothing is
+// left). Stage by stage over the batch, so that the square roots go two at a time.
 template <int D>
-[[gnu::always_inline]] inline TangentialForce<D> tangential_force(const Vec<D>& xi0, const Vec<D>& du, const Vec<D>& n,
+inline void tangential_forces(int count, const Vec<D>* xi0, const Vec<D>* du, const Vec<D>* n,
+                              const double* fn, double kt, double mu, TangentialForce<D>* t) {
+  Vec<D> in_plane[tangential_batch], du_t[tangential_batch];
+  double length2[tangential_batch], in_plane2[tangential_batch], root[tangential_batch];
+  for (int k = 0; k < count; ++k) {
+    length2[k] = xi0[k].squaredNorm();
+    in_plane[k] = xi0[k] - xi0[k].dot(n[k]) * n[k];
+    in_plane2[k] = in_plane[k].squaredNorm();
+    du_t[k] = du[k] - du[k].dot(n[k]) * n[k];
+  }
+  // Lanes with nothing to transport give 0/0; their roots are not used.
+  sqrt_of_quotients(length2, in_plane2, root, count);
+  for (int k = 0; k < count; ++k) {
+    const bool lost = length2[k] == 0.0 || in_plane2[k] == 0.0;
+    const Vec<D> transported = lost ? Vec<D>::Zero() : Vec<D>(in_plane[k] * root[k]);
+    t[k].spring = transported + du_t[k];
+    length2[k] = t[k].spring.squaredNorm();
+  }
+  square_roots(length2, root, count);
+  for (int k = 0; k < count; ++k) {
+    t[k].trial_length = root[k];
+    t[k].sliding = project_onto_coulomb_cone(t[k].spring, root[k], kt, mu, fn[k]);
+    t[k].force = -kt * t[k].spring;
+  }
+}
+
+// The same for one contact.
+template <int D>
+inline TangentialForce<D> tangential_force(const Vec<D>& xi0, const Vec<D>& du, const Vec<D>& n,
                                            double kt, double mu, double fn) {
   TangentialForce<D> t;
-  t.spring = transport_spring(xi0, n) + (du - du.dot(n) * n);
-  t.trial_length = t.spring.norm();
-  t.sliding = project_onto_coulomb_cone(t.spring, t.trial_length, kt, mu, fn);
-  t.force = -kt * t.spring;
+  tangential_forces<D>(1, &xi0, &du, &n, &fn, kt, mu, &t);
   return t;
 }
 

@@ -129,10 +129,26 @@ class System {
   void refresh(const Eigen::VectorXd& x);
   void gather_internal_x();
   double evaluate_frictional(const Eigen::VectorXd& x, Eigen::VectorXd& force);
-  // Inlined into the pair loop: a call returning the struct through memory cost a quarter
-  // of a frictional evaluation.
-  [[gnu::always_inline]] inline TangentialForce<D> contact_tangential(int index, int a, int b,
-                                                                      const Vec<D>& n, double fn) const
+  // Relative displacement of the contact point of internal a against b (normal n) since
+  // the strain step started.
+  [[gnu::always_inline]] inline Vec<D> contact_displacement(int a, int b, const Vec<D>& n) const
+    requires(Tangential::has_springs);
+  TangentialForce<D> contact_tangential(int index, int a, int b, const Vec<D>& n, double fn) const
+    requires(Tangential::has_springs);
+  // Contacts of the pair loop, gathered for tangential_forces. A contact without a spring
+  // goes in with xi0 = du = 0 and its result is replaced by no tangential force at all.
+  struct ContactBatch {
+    int count = 0;
+    int a[tangential_batch], b[tangential_batch];
+    bool sprung[tangential_batch];
+    Vec<D> n[tangential_batch], xi0[tangential_batch], du[tangential_batch];
+    double dist[tangential_batch], overlap[tangential_batch], fn[tangential_batch];
+    TangentialForce<D> t[tangential_batch];
+  };
+  // Appends the contact at list position index to the batch.
+  [[gnu::always_inline]] inline void add_to_batch(ContactBatch& batch, int index, int a, int b,
+                                                  const Vec<D>& n, double dist, double overlap,
+                                                  double fn) const
     requires(Tangential::has_springs);
   // Points every list pair at its committed spring; after each list build.
   void map_springs();
