@@ -460,7 +460,8 @@ double System<D, T>::evaluate_frictional(const Eigen::VectorXd& x, Eigen::Vector
     // In batches: the tangential states of a batch together, then its forces and sums in
     // list order (so the sums are those of a loop contact by contact).
     ContactBatch batch;
-    auto flush = [&] {
+    // Inlined, so that the running sums stay in registers.
+    auto flush = [&]() __attribute__((always_inline)) {
       tangential_forces<D>(batch.count, batch.xi0, batch.du, batch.n, batch.fn, kt, mu, batch.t);
       for (int k = 0; k < batch.count; ++k)
         if (!batch.sprung[k]) batch.t[k] = {};
