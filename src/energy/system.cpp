@@ -366,10 +366,6 @@ double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) 
   return energy;
 }
 
-// A pair that was not in contact when the step started has no spring yet: it forms within
-// the step and is created at zero when the step is committed. (Giving it the relative
-// displacement since the step started instead, which predates the contact, sets FIRE and
-// steepest descent on limit cycles in 3D packings at mu = 1.)
 template <int D, class T>
 Vec<D> System<D, T>::contact_displacement(int a, int b, const Vec<D>& n) const
   requires(T::has_springs)
@@ -390,7 +386,10 @@ Vec<D> System<D, T>::contact_displacement(int a, int b, const Vec<D>& n) const
 }
 
 // The tangential state of the contact at list position index (internal a < b, normal n)
-// at the current coordinates.
+// at the current coordinates. A pair that was not in contact when the step started has no
+// spring yet: it forms within the step and is created at zero when the step is committed.
+// (Giving it the relative displacement since the step started instead, which predates the
+// contact, sets FIRE and steepest descent on limit cycles in 3D packings at mu = 1.)
 template <int D, class T>
 TangentialForce<D> System<D, T>::contact_tangential(int index, int a, int b, const Vec<D>& n,
                                                     double fn) const
