@@ -140,8 +140,13 @@ std::vector<GroupStats> synthetic_groups() {
 }  // namespace
 
 TEST_CASE("power laws in mu recover the exponents of exact data", "[sweep]") {
-  const auto laws = power_laws(synthetic_groups(), PowerLawRanges{});
+  // A series at one mu beside them (the history sweep's) adds no law.
+  auto groups = synthetic_groups();
+  groups.push_back(groups.back());
+  groups.back().key.history = "reset=2";
+  const auto laws = power_laws(groups, PowerLawRanges{});
   REQUIRE(laws.size() == 4);
+  for (const auto& l : laws) CHECK(l.history == "static");
   std::map<std::string, PowerLaw> by_name;
   for (const auto& l : laws) by_name[l.name] = l;
   CHECK(by_name["dphi_c0_vs_mu"].exponent == Approx(0.6).epsilon(1e-9));

@@ -241,6 +241,8 @@ std::vector<PowerLaw> power_laws(const std::vector<GroupStats>& groups, const Po
   for (const auto& g : groups) series[{g.key.dim, g.key.n, g.key.prep, g.key.history}].push_back(&g);
   std::vector<PowerLaw> laws;
   for (const auto& [key, members] : series) {  // members sorted by mu (map order of GroupKey)
+    // A series at one mu (a history sweep at mu = 1 only) has no law in mu.
+    if (members.size() < 2) continue;
     const GroupStats* zero = members.front()->key.mu == 0.0 ? members.front() : nullptr;
     const GroupStats* top = members.back();
     if (zero) {
