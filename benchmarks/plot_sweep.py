@@ -88,8 +88,14 @@ def jamming_points(out, points):
             ax.set_ylabel(name)
             ax.grid(True, which="both", alpha=0.3)
             label_zero(ax, zero_at, all_mus)
-        ax_phi.legend(fontsize=8, loc="lower left")
-        inset = ax_phi.inset_axes([0.6, 0.58, 0.37, 0.37])
+        # The lower half of the phi_c panel is kept free of data for the legend and the
+        # inset, wherever the points fall.
+        values = [float(r["phi_c"]) for r in sel]
+        lo, hi = min(values), max(values)
+        span = hi - lo if hi > lo else 0.01
+        ax_phi.set_ylim(lo - 1.1 * span, hi + 0.08 * span)
+        ax_phi.legend(fontsize=7, loc="lower left")
+        inset = ax_phi.inset_axes([0.5, 0.07, 0.47, 0.36])
         for (prep, history), g in sorted(groups.items()):
             inset.plot([float(r["z_c"]) for r in g], [float(r["phi_c"]) for r in g], "o-", ms=3)
         inset.set_xlabel("z_c", fontsize=7)
