@@ -81,17 +81,17 @@ void force_evaluation_relaxed(benchmark::State& state) {
   time_evaluations<D>(state, relaxed_scene<D>(static_cast<int>(state.range(0))));
 }
 
-// The relaxed scene with friction and a committed spring on every contact: springs made
-// at zero, then loaded by a random move of 1e-3 (positions and rotations) and committed
-// again, so that the pair loop transports and projects real springs. A contact without a
-// committed spring skips all of that and would time only the normal force.
+// The relaxed scene with friction and a committed spring on every contact: the system
+// starts every touching contact at a zero spring, a random move of 1e-3 (positions and
+// rotations) loads them and they are committed, so that the pair loop transports and
+// projects real springs. A contact without a committed spring skips all of that and would
+// time only the normal force.
 template <int D>
 Packing<D> sprung_scene(int n) {
   using S = System<D, SpringTangential>;
   Packing<D> p = relaxed_scene<D>(n);
   p.mu = 1.0;
   p.kt = p.kn;
-  S(p).store_state(S::coordinates_of(p), p);
   S system(p);
   Eigen::VectorXd x = S::coordinates_of(p);
   std::mt19937_64 rng(3);
