@@ -6,7 +6,8 @@
 #   `wall_seconds` and `rigidity.seconds`, checkpoint.json `wall_seconds` and row `seconds`);
 # - a run SIGKILLed at a random accepted step, resumed, killed again at a later random step
 #   and resumed to the end gives the same files as the uninterrupted run, under the same
-#   exception; and a kill leaves only complete files (the checkpoint always parses).
+#   exception; and a kill leaves only complete files (the checkpoint always parses);
+# - a trace and jammed state left a step behind the checkpoint are brought level on resume.
 # The kill points come from LOOSEPACK_TEST_SEED (random when unset, and printed), so a
 # failure can be replayed: LOOSEPACK_TEST_SEED=S ctest -R cli_resume.
 # OPENBLAS_NUM_THREADS=1: BLAS threads change the last digits of rigidity.lowest_eigenvalue.
@@ -52,5 +53,18 @@ check '[ $? -eq 0 ]' "the last resume failed (seed $seed)"
 check '[ -z "$(find "$killed" -name ".*.tmp-*")" ]' "a resume left temporary files of the killed sessions"
 same_outputs "$work/a" "$killed" && pass ||
   fail "resumed run differs from the uninterrupted one (LOOSEPACK_TEST_SEED=$seed)"
+
+# A kill between the checkpoint's write and the trace's and state's leaves those a step
+# behind the checkpoint, and no later accepted step need come to rewrite them (the kill above
+# lands there at random). Made deterministic: the finished run with its last trace row and its
+# jammed state taken away, then resumed.
+behind="$work/behind"
+cp -r "$work/a" "$behind"
+head -n -1 "$work/a/trace.csv" >"$behind/trace.csv"
+rm "$behind/jammed.json" "$behind/summary.json"
+"$bin" decompress --resume "$behind" --quiet >/dev/null
+check '[ $? -eq 0 ]' "resuming a run whose trace and state lag its checkpoint failed"
+same_outputs "$work/a" "$behind" && pass ||
+  fail "a resume does not bring a trace and state that lag the checkpoint level with it"
 
 finish cli_resume_test

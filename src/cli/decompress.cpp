@@ -224,12 +224,13 @@ int run(const DecompressArgs& args, const DecompressionConfig& config, const fs:
         bool resuming) {
   const fs::path checkpoint_path = dir / "checkpoint.json";
   const ProgressPrinter print(args.quiet);
+  const auto write_accepted = [&](const DecompressionProgress<D>& p) {
+    write_file_atomically(dir / "trace.csv", trace_csv(p.trace));
+    write_packing_state(dir / "jammed.json", p.jammed);
+  };
   const auto write_outputs = [&](const DecompressionProgress<D>& p, const TrialReport& trial) {
     write_file_atomically(checkpoint_path, checkpoint_json(config, p).dump());
-    if (trial.outcome == TrialOutcome::Accepted) {
-      write_file_atomically(dir / "trace.csv", trace_csv(p.trace));
-      write_packing_state(dir / "jammed.json", p.jammed);
-    }
+    if (trial.outcome == TrialOutcome::Accepted) write_accepted(p);
   };
   DecompressionProgress<D> progress;
   if (resuming) {
@@ -237,6 +238,9 @@ int run(const DecompressArgs& args, const DecompressionConfig& config, const fs:
     if (progress.jammed.size() != config.n)
       throw InputError(fmt::format("{}: the state has {} particles but the config says n = {}",
                                    checkpoint_path.string(), progress.jammed.size(), config.n));
+    // A kill after the checkpoint's write can leave these a step behind it, and no later
+    // accepted step need come to rewrite them.
+    write_accepted(progress);
     if (!args.quiet)
       fmt::print(stderr, "resuming {} at step {} (phi {:.8f}) after {} trials\n", dir.string(),
                  progress.trace.back().step, progress.trace.back().measures.phi, progress.trials);
