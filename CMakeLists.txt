@@ -37,11 +37,13 @@ add_library(loosepack_core
   src/neighbor/verlet_list.cpp
   src/energy/system.cpp
   src/energy/energy_anchor.cpp
+  src/energy/incremental_hessian.cpp
   src/analysis/rattlers.cpp
   src/analysis/contact_statistics.cpp
   src/analysis/force_distributions.cpp
   src/minimise/minimisers.cpp
   src/minimise/newton.cpp
+  src/minimise/frictional.cpp
   src/bench/scene.cpp
   src/bench/run.cpp
   src/bench/suite.cpp

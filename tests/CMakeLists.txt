@@ -18,6 +18,7 @@ add_executable(loosepack_tests
   test_rigidity_spectrum.cpp
   test_friction.cpp
   test_friction_protocol.cpp
+  test_incremental_potential.cpp
   test_bench_newton.cpp
   test_bench_suite.cpp
   test_bench_record.cpp

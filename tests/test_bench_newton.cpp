@@ -1,4 +1,6 @@
 // The Newton polisher and the FIRE 2006 preset: on packings, both dimensions.
+#include <cmath>
+
 #include <catch2/catch.hpp>
 
 #include "loosepack/core/errors.hpp"
@@ -76,12 +78,23 @@ TEMPLATE_TEST_CASE_SIG("Newton from huge overlaps stays finite and lowers the en
   CHECK(s.energy < e0);
 }
 
-TEST_CASE("Newton is refused on a frictional system", "[minimise][newton]") {
-  auto p = small_packing<2>(32, 0.9, 3);
-  p.mu = 0.5;
-  System<2, loosepack::SpringTangential> system(p);
-  Eigen::VectorXd x = System<2, loosepack::SpringTangential>::coordinates_of(p);
-  CHECK_THROWS_AS(lm::minimise(lm::Method::Newton, system, x, lm::Options{}), loosepack::InputError);
+// A problem with no Hessian: one free coordinate in a harmonic well.
+struct Well {
+  Eigen::Index size() const { return 1; }
+  double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& f) {
+    f.resize(1);
+    f[0] = -x[0];
+    return 0.5 * x[0] * x[0];
+  }
+  double max_block_norm(const Eigen::VectorXd& v) const { return std::abs(v[0]); }
+  double force_scale() const { return 1.0; }
+};
+
+TEST_CASE("Newton is refused on a problem that is not a packing", "[minimise][newton]") {
+  Well well;
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(1, 0.5);
+  CHECK_THROWS_AS(lm::minimise(lm::Method::Newton, well, x, lm::Options{}), loosepack::InputError);
+  CHECK(lm::minimise(lm::Method::Fire, well, x, lm::Options{}).converged());
 }
 
 TEMPLATE_TEST_CASE_SIG("FIRE 2006 relaxes packings along another path than FIRE 2.0",

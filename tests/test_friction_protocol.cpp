@@ -3,6 +3,7 @@
 // preparation variants; checkpoints carry the springs.
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include <catch2/catch.hpp>
 
@@ -90,6 +91,47 @@ TEMPLATE_TEST_CASE_SIG("every accepted frictional state balances forces and torq
     // The springs of the last state are those of its contacts.
     CHECK_FALSE(progress.jammed.springs.empty());
   }
+}
+
+TEMPLATE_TEST_CASE_SIG("a decompression relaxed in outer passes of CG on the incremental "
+                       "potential accepts only states balanced under the Coulomb law",
+                       "[friction][protocol][potential]", ((int D), D), 2, 3) {
+  auto config = small_config<D>(0.5, 3);
+  config.friction_solver = "passes";
+  config.method = minimise::Method::Cg;
+  std::string why;
+  REQUIRE(config.is_valid(&why));
+  auto progress = prepare_decompression<D>(config);
+  int accepted = 0;
+  long passes = 0;
+  DecompressionHooks<D> hooks;
+  hooks.after_step = [&](const DecompressionProgress<D>& p, const TrialReport& trial) {
+    passes += trial.summary.outer_passes;
+    if (trial.outcome != TrialOutcome::Accepted) return;
+    ++accepted;
+    check_frictional_state(p.jammed, config.minimiser);
+  };
+  continue_decompression<D>(config, progress, hooks);
+  CHECK(accepted >= 3);
+  CHECK(passes > accepted);  // a pass ends on a commit, and another starts balanced or not
+  const auto result = decompression_result(config, progress);
+  CHECK(result.bracketed);
+  CHECK(result.fit.ok);
+}
+
+TEST_CASE("CG, L-BFGS and Newton with friction need the passes solver", "[friction][protocol]") {
+  auto config = small_config<3>(0.5, 3);
+  std::string why;
+  for (auto m : {minimise::Method::Cg, minimise::Method::Lbfgs, minimise::Method::Newton}) {
+    config.method = m;
+    config.friction_solver = "coulomb";
+    CHECK_FALSE(config.is_valid(&why));
+    CHECK(why.find("incremental potential") != std::string::npos);
+    config.friction_solver = "passes";
+    CHECK(config.is_valid(&why));
+  }
+  config.friction_solver = "other";
+  CHECK_FALSE(config.is_valid(&why));
 }
 
 TEST_CASE("with a commit interval, relaxations commit their springs in rounds and every "

@@ -314,7 +314,7 @@ Command add_decompress(CLI::App& app) {
   sub->add_option("--phi-init", c.phi_init, "Packing fraction of the over-compressed start (default 0.65 in 3D, 0.86 in 2D)");
   sub->add_option("--prep", c.prep, "Preparation: frictionless or frictional")->capture_default_str();
   sub->add_option("--history", c.history, "Contact history: static, reset=K or none")->capture_default_str();
-  sub->add_option("--minimiser", args->minimiser, "Minimiser: fire, cg or lbfgs")->capture_default_str();
+  sub->add_option("--minimiser", args->minimiser, "Minimiser: fire, cg, lbfgs or newton")->capture_default_str();
   sub->add_option("--kt-ratio", c.kt_ratio, "Tangential over normal stiffness k_t / k_n")->capture_default_str();
   sub->add_option("--tol", c.minimiser.tol, "Max force relative to the mean normal force at convergence")->capture_default_str();
   sub->add_option("--max-evals", c.minimiser.max_force_evals,
@@ -328,6 +328,11 @@ Command add_decompress(CLI::App& app) {
                   fmt::format("With friction: commit the springs every K evaluations of a relaxation "
                               "and go on from there (default {}; 0: only at the end of each strain step)",
                               frictional_commit_interval));
+  sub->add_option("--friction-solver", c.friction_solver,
+                  "With friction: coulomb (the minimiser on the Coulomb-law force; fire only) or "
+                  "passes (outer passes of the minimiser on the incremental potential of frozen "
+                  "slip limits; default for cg, lbfgs and newton)")
+      ->capture_default_str();
   sub->add_option("--resolution", c.resolution,
                   fmt::format("Smallest decompression step in phi (default {:g}; {:g} with friction)",
                               c.resolution, frictional_resolution));
@@ -348,7 +353,7 @@ Command add_decompress(CLI::App& app) {
     if (resuming) {
       for (const char* flag : {"--dim", "--n", "--mu", "--seed", "--phi-init", "--prep", "--history",
                                "--minimiser", "--kt-ratio", "--tol", "--max-evals", "--stall-window",
-                               "--resolution", "--commit-interval", "--out"})
+                               "--resolution", "--commit-interval", "--friction-solver", "--out"})
         if (sub->count(flag) > 0)
           throw InputError(fmt::format("--resume takes the run's settings from its checkpoint; "
                                        "do not pass {}", flag));
@@ -371,9 +376,10 @@ Command add_decompress(CLI::App& app) {
     } else {
       using minimise::Method;
       const auto method = minimise::parse_method(a.minimiser);
-      // The protocol's relaxers; other methods (polishers, benchmark variants) are not.
-      if (!method || (*method != Method::Fire && *method != Method::Cg && *method != Method::Lbfgs))
-        throw InputError(fmt::format("--minimiser must be fire, cg or lbfgs, got '{}'", a.minimiser));
+      // The protocol's relaxers; other methods (benchmark variants) are not.
+      if (!method || (*method != Method::Fire && *method != Method::Cg && *method != Method::Lbfgs &&
+                      *method != Method::Newton))
+        throw InputError(fmt::format("--minimiser must be fire, cg, lbfgs or newton, got '{}'", a.minimiser));
       config.method = *method;
       if (sub->count("--phi-init") == 0) config.phi_init = default_phi_init(config.dim);
       if (config.mu > 0.0) {
@@ -381,16 +387,9 @@ Command add_decompress(CLI::App& app) {
         if (sub->count("--max-evals") == 0) config.minimiser.max_force_evals = frictional_max_force_evals;
         if (sub->count("--stall-window") == 0) config.minimiser.stall_window = frictional_stall_window;
         if (sub->count("--commit-interval") == 0) config.commit_interval = frictional_commit_interval;
+        if (sub->count("--friction-solver") == 0 && config.method != Method::Fire)
+          config.friction_solver = "passes";
       }
-      // CG and L-BFGS search along an energy; frictional forces are not its gradient
-      // (sliding contacts, springs carried between tangent planes), and their line searches
-      // fail on frictional packings within a few dozen iterations.
-      if (config.mu > 0.0 && config.method != minimise::Method::Fire)
-        throw InputError(fmt::format(
-            "--minimiser {} with --mu {}: frictional forces are not the gradient of an energy, "
-            "so its line search fails on them; use --minimiser fire (loosepack minimise runs it "
-            "on a frictional state and reports the failure)",
-            a.minimiser, config.mu));
       std::string why;
       if (!config.is_valid(&why)) throw InputError(why);
       require_resources(config);

@@ -13,6 +13,7 @@
 #include "loosepack/io/atomic_file.hpp"
 #include "loosepack/io/packing_output.hpp"
 #include "loosepack/io/state_json.hpp"
+#include "loosepack/minimise/frictional.hpp"
 #include "loosepack/minimise/minimise.hpp"
 #include "run_folder.hpp"
 
@@ -24,19 +25,26 @@ struct MinimiseArgs {
   std::string output;
   std::string report;
   std::string minimiser = "fire";
+  std::string friction_solver = "auto";
   minimise::Options options;
   bool quiet = false;
 };
 
 // A frictional state is one strain step: displacements are measured from its positions,
-// its springs are the committed ones, and the relaxed state's springs are committed.
+// its springs are the committed ones, and the relaxed state's springs are committed. With
+// passes it is relaxed in the outer passes of minimise/frictional.hpp.
 template <int D, class T>
-minimise::Summary relax(Packing<D>& p, minimise::Method method, const minimise::Options& options) {
-  System<D, T> system(p);
-  Eigen::VectorXd x = System<D, T>::coordinates_of(p);
-  const auto summary = minimise::minimise(method, system, x, options);
-  system.store_state(x, p);
-  return summary;
+minimise::Summary relax(Packing<D>& p, minimise::Method method, const minimise::Options& options,
+                        bool passes) {
+  if (T::has_springs && passes) {
+    return minimise::relax_frictional(method, p, options);
+  } else {
+    System<D, T> system(p);
+    Eigen::VectorXd x = System<D, T>::coordinates_of(p);
+    const auto summary = minimise::minimise(method, system, x, options);
+    system.store_state(x, p);
+    return summary;
+  }
 }
 
 template <int D>
@@ -46,14 +54,22 @@ int run(const MinimiseArgs& a, const nlohmann::json& state, minimise::Method met
                                                  p.frictional()),
                  fmt::format("minimise of {} ({} particles)", a.input, p.size()),
                  "state, neighbour list, minimiser and output");
-  const auto summary = p.frictional() ? relax<D, SpringTangential>(p, method, a.options)
-                                      : relax<D, NoTangential>(p, method, a.options);
+  using minimise::Method;
+  const bool energy_method = method == Method::Cg || method == Method::Lbfgs || method == Method::Newton;
+  const bool passes = a.friction_solver == "passes" || (a.friction_solver == "auto" && energy_method);
+  if (p.frictional() && energy_method && !passes)
+    throw InputError(fmt::format("--minimiser {} needs an energy: with friction it runs on the "
+                                 "incremental potential (--friction-solver passes)",
+                                 a.minimiser));
+  const auto summary = p.frictional() ? relax<D, SpringTangential>(p, method, a.options, passes)
+                                      : relax<D, NoTangential>(p, method, a.options, false);
   write_packing_state(a.output, p);
   if (!a.report.empty()) {
     const nlohmann::json report = {{"termination", minimise::to_string(summary.termination)},
                                    {"converged", summary.converged()},
                                    {"minimiser", minimise::to_string(method)},
                                    {"iterations", summary.iterations},
+                                   {"outer_passes", summary.outer_passes},
                                    {"force_evaluations", summary.force_evals},
                                    {"wall_seconds", summary.wall_seconds},
                                    {"max_residual", summary.max_residual},
@@ -79,7 +95,13 @@ Command add_minimise(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("minimise", "Relax a state at fixed box");
   sub->add_option("state", args->input, "Input state (loosepack-state/1 JSON)")->required();
   sub->add_option("--out", args->output, "Output state")->required();
-  sub->add_option("--minimiser", args->minimiser, "fire, cg, lbfgs or damped (also fire2006, newton)")->capture_default_str();
+  sub->add_option("--minimiser", args->minimiser, "fire, cg, lbfgs, newton or damped (also fire2006)")->capture_default_str();
+  sub->add_option("--friction-solver", args->friction_solver,
+                  "With friction: auto, coulomb (the minimiser on the Coulomb-law force) or passes "
+                  "(outer passes on the incremental potential of frozen slip limits); auto is "
+                  "passes for cg, lbfgs and newton, coulomb otherwise")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "coulomb", "passes"}));
   sub->add_option("--tol", args->options.tol, "Max force relative to the mean normal force")->capture_default_str();
   sub->add_option("--abs-tol", args->options.abs_tol, "Absolute floor of the max force")->capture_default_str();
   sub->add_option("--max-evals", args->options.max_force_evals, "Force evaluations allowed")->capture_default_str();

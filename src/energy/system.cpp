@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <type_traits>
+#include <utility>
 
 #ifdef __SSE2__
 #include <emmintrin.h>
@@ -304,8 +307,8 @@ inline void add_pair_force(double* fi, double* fj, const Vec<D>& n, double fn) {
 // skin is small), so the branch on touching is mostly taken and cheap even for lists too
 // long for the predictor to learn; over the whole list it would be close to a coin flip.
 template <int D, class T>
-template <class Visit>
-void System<D, T>::for_each_contact(const Eigen::VectorXd& x, Visit&& visit) {
+template <class Visit, class VisitOpen>
+void System<D, T>::for_each_pair(const Eigen::VectorXd& x, Visit&& visit, VisitOpen&& visit_open) {
   refresh(x);
   const ListParticle<D>* particle = internal_.data();
   const ListParticle<D>* shifts = list_.shift_records().data();
@@ -315,13 +318,28 @@ void System<D, T>::for_each_contact(const Eigen::VectorXd& x, Visit&& visit) {
   for (int m = 0; m < candidate_count; ++m) {
     const CompactPair& pair = candidate[m];
     const PairGeometry<D> g(particle[pair.i], shifts[pair.image], particle[pair.j]);
-    if (!g.touching()) continue;
+    const bool touching = g.touching();
+    if constexpr (std::is_same_v<std::decay_t<VisitOpen>, std::nullptr_t>) {
+      if (!touching) continue;
+    } else if (!touching) {
+      const double dist = g.distance();
+      Vec<D> n = Vec<D>::UnitX();
+      if (dist > 0.0) g.normal(1.0 / dist, n.data());
+      visit_open(pair_of[m], pair, n, dist, g.reach() - dist);
+      continue;
+    }
     const double dist = g.distance();
     Vec<D> n = Vec<D>::UnitX();
     // Coincident centres have no normal; any fixed direction keeps the force finite.
     if (dist > 0.0) g.normal(1.0 / dist, n.data());
     visit(pair_of[m], pair, n, dist, g.reach() - dist);
   }
+}
+
+template <int D, class T>
+template <class Visit>
+void System<D, T>::for_each_contact(const Eigen::VectorXd& x, Visit&& visit) {
+  for_each_pair(x, std::forward<Visit>(visit), nullptr);
 }
 
 template <int D, class T>
@@ -367,21 +385,31 @@ double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) 
 }
 
 template <int D, class T>
-Vec<D> System<D, T>::contact_displacement(int a, int b, const Vec<D>& n) const
+Vec<D> System<D, T>::relative_displacement(int a, int b) const
   requires(T::has_springs)
 {
   // Clang 14 instantiates this for System<D> too (explicit instantiation ignores the
   // constraint), so the bodies are guarded once more.
   if constexpr (T::has_springs) {
-    constexpr int R = rotation_dofs<D>;
-    using ConstRotMap = Eigen::Map<const Rot<D>>;
     const SpringState<D>& s = springs_;
-    const double* q = s.rotation.data();
     return (Eigen::Map<const Vec<D>>(internal_[a].x) - s.reference[a]) -
-           (Eigen::Map<const Vec<D>>(internal_[b].x) - s.reference[b]) -
-           rotation_cross(Rot<D>(ConstRotMap(q + R * a) + ConstRotMap(q + R * b)), n);
+           (Eigen::Map<const Vec<D>>(internal_[b].x) - s.reference[b]);
   } else {
     return Vec<D>::Zero();
+  }
+}
+
+template <int D, class T>
+Rot<D> System<D, T>::rotation_sum(int a, int b) const
+  requires(T::has_springs)
+{
+  if constexpr (T::has_springs) {
+    constexpr int R = rotation_dofs<D>;
+    using ConstRotMap = Eigen::Map<const Rot<D>>;
+    const double* q = springs_.rotation.data();
+    return ConstRotMap(q + R * a) + ConstRotMap(q + R * b);
+  } else {
+    return Rot<D>::Zero();
   }
 }
 
@@ -392,7 +420,7 @@ Vec<D> System<D, T>::contact_displacement(int a, int b, const Vec<D>& n) const
 // contact, sets FIRE and steepest descent on limit cycles in 3D packings at mu = 1.)
 template <int D, class T>
 TangentialForce<D> System<D, T>::contact_tangential(int index, int a, int b, const Vec<D>& n,
-                                                    double fn) const
+                                                    double dist, double fn) const
   requires(T::has_springs)
 {
   if constexpr (T::has_springs) {
@@ -400,7 +428,8 @@ TangentialForce<D> System<D, T>::contact_tangential(int index, int a, int b, con
     const int slot = s.slot[static_cast<std::size_t>(index)];
     if (slot < 0) return {};
     return tangential_force<D>(s.committed[static_cast<std::size_t>(slot)].xi,
-                               contact_displacement(a, b, n), n, s.kt, s.mu, fn);
+                               relative_displacement(a, b), rotation_sum(a, b), n,
+                               dist > 0.0 ? 1.0 / dist : 0.0, s.kt, s.mu * fn);
   } else {
     return {};
   }
@@ -419,15 +448,21 @@ void System<D, T>::add_to_batch(ContactBatch& batch, int index, int a, int b, co
     batch.b[k] = b;
     batch.n[k] = n;
     batch.dist[k] = dist;
+    batch.inv_dist[k] = dist > 0.0 ? 1.0 / dist : 0.0;
     batch.overlap[k] = overlap;
     batch.fn[k] = fn;
     batch.sprung[k] = slot >= 0;
+    batch.open[k] = false;
     if (slot >= 0) {
       batch.xi0[k] = s.committed[static_cast<std::size_t>(slot)].xi;
-      batch.du[k] = contact_displacement(a, b, n);
+      batch.u[k] = relative_displacement(a, b);
+      batch.w[k] = rotation_sum(a, b);
+      batch.limit[k] = s.limits_frozen ? s.limit[static_cast<std::size_t>(slot)] : s.mu * fn;
     } else {
       batch.xi0[k].setZero();
-      batch.du[k].setZero();
+      batch.u[k].setZero();
+      batch.w[k].setZero();
+      batch.limit[k] = 0.0;
     }
   } else {
     (void)batch, (void)index, (void)a, (void)b, (void)n, (void)dist, (void)overlap, (void)fn;
@@ -455,13 +490,15 @@ double System<D, T>::evaluate_frictional(const Eigen::VectorXd& x, Eigen::Vector
     double* f = internal_force_.data();
     double* torque = s.torque.data();
     const HarmonicNormal normal = normal_;
-    const double kt = s.kt, mu = s.mu;
+    const double kt = s.kt;
+    const bool frozen = s.limits_frozen;
     // In batches: the tangential states of a batch together, then its forces and sums in
     // list order (so the sums are those of a loop contact by contact).
     ContactBatch batch;
     // Inlined, so that the running sums stay in registers.
     auto flush = [&]() __attribute__((always_inline)) {
-      tangential_forces<D>(batch.count, batch.xi0, batch.du, batch.n, batch.fn, kt, mu, batch.t);
+      tangential_forces<D>(batch.count, batch.xi0, batch.u, batch.w, batch.n, batch.inv_dist,
+                           batch.limit, kt, frozen, batch.t);
       for (int k = 0; k < batch.count; ++k)
         if (!batch.sprung[k]) batch.t[k] = {};
       for (int k = 0; k < batch.count; ++k) {
@@ -469,15 +506,21 @@ double System<D, T>::evaluate_frictional(const Eigen::VectorXd& x, Eigen::Vector
         const Vec<D>& n = batch.n[k];
         const double fn = batch.fn[k];
         const TangentialForce<D>& t = batch.t[k];
-        const Vec<D> fa = fn * n + t.force;
+        Vec<D> fa = fn * n + t.force;
+        if (frozen) fa += t.transport_force;
         Eigen::Map<Vec<D>>(f + force_stride * a) += fa;
         Eigen::Map<Vec<D>>(f + force_stride * b) -= fa;
         // tau_i / R_i = tau_j / R_j = -n x f_t.
         const Rot<D> g = -normal_cross(n, t.force);
         RotMap(torque + R * a) += g;
         RotMap(torque + R * b) += g;
+        const double w = spring_potential(kt, t.trial_length, batch.limit[k], t.sliding);
+        if (batch.open[k]) {
+          potential += w;
+          continue;
+        }
         const double e_normal = normal.energy(batch.overlap[k]);
-        potential += e_normal + spring_potential(kt, t.trial_length, mu * fn, t.sliding);
+        potential += e_normal + w;
         elastic += e_normal + 0.5 * kt * t.spring.squaredNorm();
         virial += fn * batch.dist[k];
         sum_fn += fn;
@@ -486,11 +529,23 @@ double System<D, T>::evaluate_frictional(const Eigen::VectorXd& x, Eigen::Vector
       }
       batch.count = 0;
     };
-    for_each_contact(x, [&](int index, const CompactPair& pair, const Vec<D>& n, double dist,
-                            double overlap) {
+    const auto visit = [&](int index, const CompactPair& pair, const Vec<D>& n, double dist,
+                           double overlap) {
       add_to_batch(batch, index, pair.i, pair.j, n, dist, overlap, normal.force(overlap));
       if (batch.count == tangential_batch) flush();
-    });
+    };
+    if (frozen) {
+      // Springs whose contact opened within the step keep their frozen limit.
+      for_each_pair(x, visit, [&](int index, const CompactPair& pair, const Vec<D>& n, double dist,
+                                  double overlap) {
+        if (s.slot[static_cast<std::size_t>(index)] < 0) return;
+        add_to_batch(batch, index, pair.i, pair.j, n, dist, overlap, 0.0);
+        batch.open[batch.count - 1] = true;
+        if (batch.count == tangential_batch) flush();
+      });
+    } else {
+      for_each_contact(x, visit);
+    }
     flush();
     double* out = force.data();
     double* out_rot = out + static_cast<std::ptrdiff_t>(D) * particles_;
@@ -555,7 +610,7 @@ std::vector<Contact<D>> System<D, T>::contacts(const Eigen::VectorXd& x) {
     const int i = input_index(pair.i), j = input_index(pair.j);
     Contact<D> c{i, j, n, dist, overlap, normal_.force(overlap)};
     if constexpr (T::has_springs) {
-      const TangentialForce<D> t = contact_tangential(index, pair.i, pair.j, n, c.normal_force);
+      const TangentialForce<D> t = contact_tangential(index, pair.i, pair.j, n, dist, c.normal_force);
       c.tangential_force = t.force;
       c.spring = t.spring;
       c.sliding = t.sliding;
@@ -574,6 +629,67 @@ std::vector<Contact<D>> System<D, T>::contacts(const Eigen::VectorXd& x) {
   std::sort(out.begin(), out.end(), [](const Contact<D>& a, const Contact<D>& b) {
     return a.i != b.i ? a.i < b.i : a.j < b.j;
   });
+  return out;
+}
+
+template <int D, class T>
+void System<D, T>::freeze_limits(const Eigen::VectorXd& x)
+  requires(T::has_springs)
+{
+  if constexpr (T::has_springs) {
+    SpringState<D>& s = springs_;
+    s.limit.assign(s.committed.size(), 0.0);
+    const HarmonicNormal normal = normal_;
+    for_each_contact(x, [&](int index, const CompactPair&, const Vec<D>&, double, double overlap) {
+      const int slot = s.slot[static_cast<std::size_t>(index)];
+      if (slot >= 0) s.limit[static_cast<std::size_t>(slot)] = s.mu * normal.force(overlap);
+    });
+    s.limits_frozen = true;
+  } else {
+    (void)x;
+  }
+}
+
+template <int D, class T>
+std::vector<StepContact<D>> System<D, T>::step_contacts(const Eigen::VectorXd& x)
+  requires(T::has_springs)
+{
+  std::vector<StepContact<D>> out;
+  if constexpr (T::has_springs) {
+    Eigen::VectorXd unused;
+    evaluate_frictional(x, unused);  // gathers the rotations of x
+    const SpringState<D>& s = springs_;
+    const auto visit = [&](int index, const CompactPair& pair, const Vec<D>& n, double dist,
+                           double overlap) {
+      const int slot = s.slot[static_cast<std::size_t>(index)];
+      StepContact<D> c;
+      c.i = input_index(pair.i);
+      c.j = input_index(pair.j);
+      c.separation = dist * n;
+      c.displacement = relative_displacement(pair.i, pair.j);
+      c.rotation = rotation_sum(pair.i, pair.j);
+      c.sprung = slot >= 0;
+      c.spring0 = c.sprung ? s.committed[static_cast<std::size_t>(slot)].xi : Vec<D>::Zero();
+      c.reach = overlap + dist;
+      c.limit = !c.sprung ? 0.0
+                : s.limits_frozen ? s.limit[static_cast<std::size_t>(slot)]
+                                  : s.mu * normal_.force(overlap);
+      out.push_back(c);
+    };
+    if (s.limits_frozen) {
+      for_each_pair(x, visit, [&](int index, const CompactPair& pair, const Vec<D>& n, double dist,
+                                  double overlap) {
+        if (s.slot[static_cast<std::size_t>(index)] >= 0) visit(index, pair, n, dist, overlap);
+      });
+    } else {
+      for_each_contact(x, visit);
+    }
+    std::sort(out.begin(), out.end(), [](const StepContact<D>& a, const StepContact<D>& b) {
+      return a.i != b.i ? a.i < b.i : a.j < b.j;
+    });
+  } else {
+    (void)x;
+  }
   return out;
 }
 

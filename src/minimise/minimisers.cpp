@@ -105,6 +105,7 @@ bool Options::is_valid(std::string* why) const {
   c.require(newton_shift > 0.0 && newton_shift < 1.0, "newton_shift", "in (0, 1)", newton_shift);
   c.require(newton_max_backtracks >= 0, "newton_max_backtracks", ">= 0", newton_max_backtracks);
   c.require(newton_stall_steps >= 1, "newton_stall_steps", ">= 1", newton_stall_steps);
+  c.require(friction_max_passes >= 1, "friction_max_passes", ">= 1", friction_max_passes);
   return c.ok;
 }
 
@@ -128,10 +129,12 @@ std::string Summary::brief_report() const {
           : std::string();
   const std::string commits =
       spring_commits > 0 ? fmt::format(", {} spring commits", spring_commits) : std::string();
+  const std::string passes =
+      outer_passes > 0 ? fmt::format(", {} outer passes", outer_passes) : std::string();
   return fmt::format(
-      "{}{}: {} after {} iterations ({} force evaluations{}), energy {:.10g}, "
+      "{}{}: {} after {} iterations ({} force evaluations{}{}), energy {:.10g}, "
       "max force {:.3e} (residual {:.3e}), {:.3f} s",
-      stalled, to_string(method), to_string(termination), iterations, force_evals, commits, energy,
+      stalled, to_string(method), to_string(termination), iterations, force_evals, passes, commits, energy,
       max_force, max_residual, wall_seconds);
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "loosepack/energy/incremental_hessian.hpp"
 #include "loosepack/rigidity/dof_map.hpp"
 #include "loosepack/rigidity/hessian.hpp"
 #include "loosepack/rigidity/suitesparse.hpp"
@@ -29,21 +30,22 @@ rigidity::ContactNetwork<D> network_at(System<D, NoTangential>& system, const Ei
   return net;
 }
 
-// Removes the mean of every Cartesian component: the global translations are exact zero
-// modes, and a shifted solve would amplify the round-off of F along them by 1 / lambda.
+// Removes the mean of every Cartesian component of the positions: the global translations
+// are exact zero modes, and a shifted solve would amplify the round-off of F along them by
+// 1 / lambda.
 template <int D>
-void remove_translation(Eigen::VectorXd& dx) {
-  const Eigen::Index n = dx.size() / D;
-  auto blocks = Eigen::Map<Eigen::Matrix<double, D, Eigen::Dynamic>>(dx.data(), D, n);
+void remove_translation(Eigen::VectorXd& dx, int particles) {
+  auto blocks = Eigen::Map<Eigen::Matrix<double, D, Eigen::Dynamic>>(dx.data(), D, particles);
   const Eigen::Matrix<double, D, 1> mean = blocks.rowwise().mean();
   blocks.colwise() -= mean;
 }
 
-}  // namespace
-
-template <int D>
-Summary newton(System<D, NoTangential>& system, Eigen::VectorXd& x, const Options& o,
-               const Callback& cb) {
+// Newton's method on any system with a Hessian: hessian_at(x) gives H = -dF/dx. Energy
+// changes are measured with the system's anchor where it has one (frictionless) and from
+// the totals otherwise, where the fall of |F| decides near the minimum.
+template <int D, class P, class HessianAt>
+Summary newton_run(P& system, Eigen::VectorXd& x, const Options& o, const Callback& cb,
+                   HessianAt&& hessian_at) {
   detail::Monitor mon(Method::Newton, o, cb);
   const Eigen::Index n = x.size();
   if (system.size() != n) throw std::invalid_argument("newton: x and problem differ in size");
@@ -55,10 +57,9 @@ Summary newton(System<D, NoTangential>& system, Eigen::VectorXd& x, const Option
   rigidity::SuiteSparse ss;
   double best = cur.residual();
   int without_progress = 0;
-  const auto dofs = rigidity::DofMap<D>::full(system.particles(), false);
   for (;;) {
     if (!mon.budget_left()) return mon.finish(Termination::BudgetExhausted, cur);
-    const rigidity::SparseMatrix h = rigidity::stiffness_matrix(network_at(system, x), dofs);
+    const rigidity::SparseMatrix h = hessian_at(x);
     // Gershgorin: H + lambda I is positive definite for lambda above the largest absolute
     // column sum (H is symmetric).
     double scale = 1e-300;
@@ -68,7 +69,8 @@ Summary newton(System<D, NoTangential>& system, Eigen::VectorXd& x, const Option
       scale = std::max(scale, sum);
     }
     const double f_norm = f.norm();
-    system.set_energy_anchor(x);
+    const double e_start = cur.energy;
+    if constexpr (AnchoredEnergy<P>) system.set_energy_anchor(x);
     bool accepted = false;
     bool lowered = false;  // the accepted step lowered the energy by a tenth of F.dx at least
     // Levenberg-style: a shift that gives no acceptable step within a few halvings is raised
@@ -82,7 +84,7 @@ Summary newton(System<D, NoTangential>& system, Eigen::VectorXd& x, const Option
         continue;
       }
       factor.solve(f.data(), dx.data());
-      remove_translation<D>(dx);
+      remove_translation<D>(dx, system.particles());
       const double largest = system.max_block_norm(dx);
       if (largest > o.max_step) dx *= o.max_step / largest;
       // F.dx > 0: dx is downhill since H + lambda I is positive definite.
@@ -93,19 +95,22 @@ Summary newton(System<D, NoTangential>& system, Eigen::VectorXd& x, const Option
         mon.count_eval();
         const double e_trial = system.evaluate(x_trial, f_trial);
         if (!detail::all_finite(e_trial, f_trial)) continue;
-        const double de = system.energy_change();
+        double de = e_trial - e_start;
+        if constexpr (AnchoredEnergy<P>) de = system.energy_change();
         if (de <= -o.cg_armijo * a * slope || f_trial.norm() < (1.0 - 1e-4 * a) * f_norm) {
           x.swap(x_trial);
           f.swap(f_trial);
           cur = detail::measure(system, e_trial, f);
           accepted = true;
-          lowered = de <= -0.1 * a * slope;
+          // Without an anchor an energy change within round-off of the total says nothing.
+          lowered = de <= -0.1 * a * slope &&
+                    (AnchoredEnergy<P> || de < -1e-12 * std::abs(e_start));
           break;
         }
       }
       lambda *= 100.0;
     }
-    system.clear_energy_anchor();
+    if constexpr (AnchoredEnergy<P>) system.clear_energy_anchor();
     if (!accepted) {
       // Leave the system's last evaluation at x, as the other minimisers do.
       mon.count_eval();
@@ -128,7 +133,27 @@ Summary newton(System<D, NoTangential>& system, Eigen::VectorXd& x, const Option
   }
 }
 
+}  // namespace
+
+template <int D>
+Summary newton(System<D, NoTangential>& system, Eigen::VectorXd& x, const Options& o,
+               const Callback& cb) {
+  const auto dofs = rigidity::DofMap<D>::full(system.particles(), false);
+  return newton_run<D>(system, x, o, cb, [&](const Eigen::VectorXd& at) {
+    return rigidity::stiffness_matrix(network_at(system, at), dofs);
+  });
+}
+
+template <int D>
+Summary newton(System<D, SpringTangential>& system, Eigen::VectorXd& x, const Options& o,
+               const Callback& cb) {
+  return newton_run<D>(system, x, o, cb,
+                       [&](const Eigen::VectorXd& at) { return incremental_hessian(system, at); });
+}
+
 template Summary newton<2>(System<2, NoTangential>&, Eigen::VectorXd&, const Options&, const Callback&);
 template Summary newton<3>(System<3, NoTangential>&, Eigen::VectorXd&, const Options&, const Callback&);
+template Summary newton<2>(System<2, SpringTangential>&, Eigen::VectorXd&, const Options&, const Callback&);
+template Summary newton<3>(System<3, SpringTangential>&, Eigen::VectorXd&, const Options&, const Callback&);
 
 }  // namespace loosepack::minimise

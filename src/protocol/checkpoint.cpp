@@ -24,7 +24,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Options, tol, abs_tol, max_force_evals, stall
 }  // namespace minimise
 
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DecompressionConfig, dim, n, mu, seed, phi_init, method, kt_ratio, prep,
-                                   prep_range, prep_step, prep_max_evals, commit_interval, history,
+                                   prep_range, prep_step, prep_max_evals, commit_interval, history, friction_solver,
                                    resolution, first_step, max_step, step_fraction, unjammed_energy,
                                    fit_pressure_max, max_trials, minimiser)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PackingMeasures, phi, pressure, energy_per_particle, z, contacts,
@@ -87,6 +87,12 @@ DecompressionConfig config_from_json(const nlohmann::json& j, const std::string&
   if (j.is_object() && !j.contains("commit_interval")) {
     json with = j;
     with["commit_interval"] = 0;
+    return config_from_json(with, source);
+  }
+  // Runs started before friction_solver existed relaxed with the Coulomb law.
+  if (j.is_object() && !j.contains("friction_solver")) {
+    json with = j;
+    with["friction_solver"] = "coulomb";
     return config_from_json(with, source);
   }
   const auto config = read_checked<DecompressionConfig>(j, DecompressionConfig{}, name);

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "loosepack/core/errors.hpp"
 #include "loosepack/energy/system.hpp"
+#include "loosepack/minimise/frictional.hpp"
 #include "loosepack/minimise/minimise.hpp"
 
 namespace loosepack {
@@ -26,6 +28,13 @@ bool DecompressionConfig::is_valid(std::string* why) const {
     return fail(fmt::format("kt-ratio must be >= 0, got {}", kt_ratio));
   if (prep != "frictionless" && prep != "frictional")
     return fail(fmt::format("prep must be frictionless or frictional, got '{}'", prep));
+  if (friction_solver != "coulomb" && friction_solver != "passes")
+    return fail(fmt::format("friction solver must be coulomb or passes, got '{}'", friction_solver));
+  if (mu > 0.0 && friction_solver == "coulomb" && method != minimise::Method::Fire &&
+      method != minimise::Method::Damped && method != minimise::Method::Fire2006)
+    return fail(fmt::format("minimiser {} needs an energy: with friction it runs on the incremental "
+                            "potential, friction solver passes",
+                            minimise::to_string(method)));
   if (history != "static" && history != "none" && history.rfind("reset=", 0) != 0)
     return fail(fmt::format("history must be static, reset=K or none, got '{}'", history));
   if (history.rfind("reset=", 0) == 0) {
@@ -92,31 +101,50 @@ template <int D, class T>
 Relaxation<D> relax_once(Packing<D> p, const DecompressionConfig& config, long budget,
                          bool damped_on_stall) {
   const auto start = std::chrono::steady_clock::now();
-  System<D, T> system(p);
-  Eigen::VectorXd x = System<D, T>::coordinates_of(p);
   const double threshold = config.unjammed_energy * p.size();
   const minimise::Callback stop_when_unjammed = [threshold](const minimise::Progress& progress) {
     return progress.energy >= threshold;
   };
   minimise::Options options = config.minimiser;
   options.max_force_evals = budget;
+  // One minimisation of the packing's system; with friction_solver "passes" a frictional
+  // packing is relaxed in the outer passes of minimise/frictional.hpp instead, which leave
+  // its springs committed.
+  const bool passes = T::has_springs && config.friction_solver == "passes";
+  std::optional<System<D, T>> system;
+  Eigen::VectorXd x;
+  const auto run = [&](minimise::Method method, const minimise::Options& o) {
+    if constexpr (T::has_springs)
+      if (passes) return minimise::relax_frictional(method, p, o, stop_when_unjammed);
+    if (!system) {
+      system.emplace(p);
+      x = System<D, T>::coordinates_of(p);
+    }
+    return minimise::minimise(method, *system, x, o, stop_when_unjammed);
+  };
   Relaxation<D> r;
-  r.summary = minimise::minimise(config.method, system, x, options, stop_when_unjammed);
+  r.summary = run(config.method, options);
   const long budget_left = budget - r.summary.force_evals;
   if (damped_on_stall && config.method != minimise::Method::Damped && budget_left > 0 &&
       stalled(r.summary)) {
     minimise::Options rest = options;
     rest.max_force_evals = budget_left;
     const minimise::Summary first = r.summary;
-    r.summary = minimise::damped(system, x, rest, stop_when_unjammed);
+    r.summary = run(minimise::Method::Damped, rest);
     r.summary.stalled_method = first.method;
     r.summary.stalled_evals = first.force_evals;
     r.summary.force_evals += first.force_evals;
     r.summary.iterations += first.iterations;
+    r.summary.outer_passes += first.outer_passes;
     r.summary.wall_seconds += first.wall_seconds;
   }
-  r.measures = measure(system, x, packing_fraction(p));
-  system.store_state(x, p);
+  if (passes) {
+    System<D, T> committed(p);
+    r.measures = measure(committed, System<D, T>::coordinates_of(p), packing_fraction(p));
+  } else {
+    r.measures = measure(*system, x, packing_fraction(p));
+    system->store_state(x, p);
+  }
   r.unjammed = r.summary.termination == minimise::Termination::StoppedByCallback ||
                r.measures.energy_per_particle < config.unjammed_energy ||
                r.measures.rattlers == p.size();

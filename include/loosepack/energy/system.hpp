@@ -40,6 +40,24 @@ struct Contact {
   bool sliding = false;                      // projected onto the Coulomb cone at x
 };
 
+// One contact of a strain step as the incremental potential sees it: the pair (input
+// indices, r from j to i), its relative displacement u and rotation w = q_i + q_j since
+// the step started, its committed spring and its slip limit (DESIGN.md section 2). With
+// frozen limits a spring whose contact has opened within the step is one too (Tresca: its
+// limit holds until the next commit), with no normal force.
+template <int D>
+struct StepContact {
+  int i;
+  int j;
+  Vec<D> separation;  // x_i + image shift - x_j
+  Vec<D> displacement;
+  Rot<D> rotation;
+  Vec<D> spring0;
+  bool sprung;  // carries a spring in this step (false: formed within it)
+  double reach;  // R_i + R_j
+  double limit;  // frozen, or mu f_n under the Coulomb law
+};
+
 // The contact state a spring model carries, in the internal order.
 template <int D>
 struct SpringState {
@@ -54,6 +72,10 @@ struct SpringState {
   std::vector<int> slot;             // per list pair (ordered_pairs order): committed index or -1
   std::vector<double> rotation;      // q of the last evaluation, rotation_dofs<D> per particle
   std::vector<double> torque;        // tau / R, zero between evaluations
+  // Slip limit Y of each committed spring while limits_frozen; mu f_n of the evaluation
+  // otherwise.
+  std::vector<double> limit;
+  bool limits_frozen = false;
   int sliding_contacts = 0;          // at the last evaluation
   double elastic_energy = 0.0;       // normal + k_t |xi|^2 / 2 with projected springs
 };
@@ -86,8 +108,12 @@ class System {
   const std::vector<double>& radii() const { return radii_; }
 
   // Energy at x; writes the force on every particle into force (then tau / R with a
-  // spring model). With springs the energy returned is the minimisers' potential (see
-  // spring_potential); totals().energy is the elastic energy with projected springs.
+  // spring model). With springs and frozen slip limits (freeze_limits) the energy is the
+  // step's incremental potential Pi = sum k_n delta^2 / 2 + sum W(e; Y) and the force minus
+  // its exact gradient; otherwise the force is the Coulomb law of DESIGN.md section 2
+  // (Y = mu f_n, which has no potential once f_n moves) and the energy the same sum with
+  // those limits. The two agree at the start of a step. totals().energy is the elastic
+  // energy with projected springs.
   double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force);
   double max_block_norm(const Eigen::VectorXd& v) const;
   double force_scale() const { return totals_.mean_normal_force; }
@@ -98,6 +124,27 @@ class System {
   // Contacts sliding at the last evaluation (0 without springs).
   int sliding_contacts() const;
   double mu() const { return mu_; }
+  double kn() const { return normal_.kn; }
+
+  // Freezes the slip limit of every spring at Y = mu f_n of x (0 where its contact is open
+  // at x): the minimisers then see an ordinary potential, Pi, C^1 and with a tangential
+  // part convex in the springs. A spring keeps its limit if its contact opens (Tresca), so
+  // that Pi has no step there. release_limits goes back to the Coulomb law.
+  void freeze_limits(const Eigen::VectorXd& x)
+    requires(Tangential::has_springs);
+  void release_limits()
+    requires(Tangential::has_springs)
+  {
+    springs_.limits_frozen = false;
+  }
+  // The contacts of x with what the incremental potential needs of them, ordered by (i, j)
+  // of the pair loop's orientation.
+  std::vector<StepContact<D>> step_contacts(const Eigen::VectorXd& x)
+    requires(Tangential::has_springs);
+  double kt() const {
+    if constexpr (Tangential::has_springs) return springs_.kt;
+    return 0.0;
+  }
 
   // Coordinates of a packing's positions (then zero rotations with a spring model), and
   // positions written back (wrapped) into it.
@@ -129,20 +176,27 @@ class System {
   void refresh(const Eigen::VectorXd& x);
   void gather_internal_x();
   double evaluate_frictional(const Eigen::VectorXd& x, Eigen::VectorXd& force);
-  // Relative displacement of the contact point of internal a against b (normal n) since
-  // the strain step started.
-  [[gnu::always_inline]] inline Vec<D> contact_displacement(int a, int b, const Vec<D>& n) const
+  // Relative displacement of internal a against b, and the sum of their arc-length
+  // rotations, since the strain step started.
+  [[gnu::always_inline]] inline Vec<D> relative_displacement(int a, int b) const
     requires(Tangential::has_springs);
-  TangentialForce<D> contact_tangential(int index, int a, int b, const Vec<D>& n, double fn) const
+  [[gnu::always_inline]] inline Rot<D> rotation_sum(int a, int b) const
+    requires(Tangential::has_springs);
+  // Under the Coulomb law (Y = mu f_n), whether or not the limits are frozen.
+  TangentialForce<D> contact_tangential(int index, int a, int b, const Vec<D>& n, double dist,
+                                        double fn) const
     requires(Tangential::has_springs);
   // Contacts of the pair loop, gathered for tangential_forces. A contact without a spring
-  // goes in with xi0 = du = 0 and its result is replaced by no tangential force at all.
+  // goes in with xi0 = u = w = 0 and its result is replaced by no tangential force at all.
   struct ContactBatch {
     int count = 0;
     int a[tangential_batch], b[tangential_batch];
     bool sprung[tangential_batch];
-    Vec<D> n[tangential_batch], xi0[tangential_batch], du[tangential_batch];
-    double dist[tangential_batch], overlap[tangential_batch], fn[tangential_batch];
+    Vec<D> n[tangential_batch], xi0[tangential_batch], u[tangential_batch];
+    Rot<D> w[tangential_batch];
+    double dist[tangential_batch], inv_dist[tangential_batch], overlap[tangential_batch],
+        fn[tangential_batch], limit[tangential_batch];
+    bool open[tangential_batch];  // a spring whose contact opened within the step (frozen limits)
     TangentialForce<D> t[tangential_batch];
   };
   // Appends the contact at list position index to the batch.
@@ -155,6 +209,11 @@ class System {
   // Inlined into each caller so that the visitor's running sums stay in registers.
   template <class Visit>
   [[gnu::always_inline]] inline void for_each_contact(const Eigen::VectorXd& x, Visit&& visit);
+  // The same, with visit_open(index, pair, n, distance, overlap) for the candidates that do
+  // not touch.
+  template <class Visit, class VisitOpen>
+  [[gnu::always_inline]] inline void for_each_pair(const Eigen::VectorXd& x, Visit&& visit,
+                                                   VisitOpen&& visit_open);
 
   Box<D> box_;
   std::vector<double> radii_;

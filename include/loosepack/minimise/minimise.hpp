@@ -22,10 +22,17 @@ template <int D>
 struct FrictionlessSystem<System<D, NoTangential>> : std::true_type {
   static constexpr int dim = D;
 };
+template <class P>
+struct FrictionalSystem : std::false_type {};
+template <int D>
+struct FrictionalSystem<System<D, SpringTangential>> : std::true_type {
+  static constexpr int dim = D;
+};
 }  // namespace detail
 
-// Newton needs the Hessian of a frictionless system: on any other problem it throws
-// InputError.
+// One minimisation of problem from x. Newton needs a packing's Hessian: on any other
+// problem it throws InputError. A frictional system is minimised as it stands (its slip
+// limits frozen or not); minimise/frictional.hpp relaxes a frictional packing.
 template <Problem P>
 Summary minimise(Method method, P& problem, Eigen::VectorXd& x, const Options& o,
                  const Callback& cb = {}) {
@@ -42,8 +49,10 @@ Summary minimise(Method method, P& problem, Eigen::VectorXd& x, const Options& o
     case Method::Newton:
       if constexpr (detail::FrictionlessSystem<P>::value)
         return newton<detail::FrictionlessSystem<P>::dim>(problem, x, o, cb);
+      else if constexpr (detail::FrictionalSystem<P>::value)
+        return newton<detail::FrictionalSystem<P>::dim>(problem, x, o, cb);
       else
-        throw InputError("the newton minimiser needs a frictionless packing (a Hessian)");
+        throw InputError("the newton minimiser needs a packing (a Hessian)");
   }
   throw std::invalid_argument("minimise: unknown method");
 }

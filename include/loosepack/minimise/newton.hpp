@@ -1,5 +1,5 @@
 #pragma once
-// Newton polisher for frictionless packings: the sparse Hessian of the contact network at x
+// Newton polisher: the sparse Hessian of the contact network at x
 // (rigidity/hessian.hpp), (H + lambda I) dx = F solved by CHOLMOD, a backtracking line
 // search. It takes a nearly relaxed state to the round-off of the forces in a few steps;
 // from far away it is merely a damped Newton method and costly per step.
@@ -22,6 +22,13 @@ namespace loosepack::minimise {
 // round-off of the forces) with Stalled.
 template <int D>
 Summary newton(System<D, NoTangential>& system, Eigen::VectorXd& x, const Options& o,
+               const Callback& cb = {});
+
+// The same on a frictional system's incremental potential Pi (its slip limits as they are:
+// frozen, for an ordinary minimisation), with the exact Hessian of
+// energy/incremental_hessian.hpp; positions and rotations are its coordinates.
+template <int D>
+Summary newton(System<D, SpringTangential>& system, Eigen::VectorXd& x, const Options& o,
                const Callback& cb = {});
 
 }  // namespace loosepack::minimise

@@ -100,6 +100,10 @@ struct Options {
   int newton_max_backtracks = 4;
   int newton_stall_steps = 3;  // steps that neither halve the residual nor lower the energy
 
+  // Frictional relaxations (frictional.hpp): outer passes of minimisation at frozen slip
+  // limits, each ended by a commit of the springs, before the run counts as Stalled.
+  int friction_max_passes = 100;
+
   // True when every option is in range; otherwise names the first bad one in *why.
   bool is_valid(std::string* why) const;
 };
@@ -129,6 +133,9 @@ struct Summary {
   // Springs committed within the relaxation (DecompressionConfig::commit_interval); the
   // counts above are those of all its parts.
   long spring_commits = 0;
+  // Frictional relaxations: minimisations at frozen slip limits (frictional.hpp); 0 for a
+  // single minimisation.
+  long outer_passes = 0;
 
   bool converged() const { return termination == Termination::Converged; }
   std::string brief_report() const;

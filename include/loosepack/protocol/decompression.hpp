@@ -52,6 +52,10 @@ struct DecompressionConfig {
   // strain step of zero) and goes on from there within its budget; 0: never.
   long commit_interval = 0;
   std::string history = "static";     // contact history: static, reset=K, none
+  // How a frictional relaxation runs: "coulomb", the minimiser on the Coulomb-law force
+  // (FIRE or damped dynamics: it has no potential); "passes", outer passes of any
+  // minimiser on the incremental potential of frozen slip limits (minimise/frictional.hpp).
+  std::string friction_solver = "coulomb";
   double resolution = 1e-6;       // smallest decompression step in phi
   double first_step = 1e-3;       // first decompression step
   double max_step = 5e-3;         // largest decompression step

@@ -1,0 +1,281 @@
+// The incremental potential Pi of a strain step (DESIGN.md section 2): the force loop's force
+// is minus its gradient and the Hessian of energy/incremental_hessian.hpp its second
+// derivative, by finite differences, with sticking, sliding, transported and spring-less
+// contacts and rotations, in 2D and 3D.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <utility>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "loosepack/analysis/rattlers.hpp"
+#include "loosepack/contact/incremental_potential.hpp"
+#include "loosepack/energy/incremental_hessian.hpp"
+#include "loosepack/energy/system.hpp"
+#include "loosepack/minimise/frictional.hpp"
+#include "loosepack/minimise/minimise.hpp"
+#include "test_helpers.hpp"
+
+namespace loosepack {
+namespace {
+
+template <int D>
+using Friction = System<D, SpringTangential>;
+
+// A compressed random packing at the start of a strain step, its contacts carrying springs
+// in their tangent planes of up to twice the Coulomb limit (some slide at once) and a few
+// carrying none; and coordinates moved from it by translations and rotations of order
+// `move`, so that the tangent planes have turned.
+template <int D>
+struct Step {
+  Packing<D> packing;
+  Eigen::VectorXd x;
+};
+
+template <int D>
+Step<D> loaded_step(double mu, double move, std::uint64_t seed) {
+  Step<D> s;
+  s.packing = test::random_scene<D>(D == 2 ? 40 : 48, D == 2 ? 0.88 : 0.68, seed);
+  s.packing.mu = mu;
+  s.packing.kt = 0.8;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  {
+    Friction<D> bare(s.packing);
+    const auto contacts = bare.contacts(Friction<D>::coordinates_of(s.packing));
+    REQUIRE(contacts.size() > static_cast<std::size_t>(s.packing.size()));
+    int k = 0;
+    for (const auto& c : contacts) {
+      if (++k % 7 == 0) continue;  // left without a listed spring: zero
+      Vec<D> t;
+      for (int d = 0; d < D; ++d) t[d] = uniform(rng);
+      t -= t.dot(c.normal) * c.normal;
+      const double length = std::abs(uniform(rng)) * 2.0 * mu * c.normal_force / s.packing.kt;
+      s.packing.springs.push_back({c.i, c.j, Vec<D>(t.normalized() * length)});
+    }
+  }
+  s.x = Friction<D>::coordinates_of(s.packing);
+  for (Eigen::Index k = 0; k < s.x.size(); ++k) s.x[k] += move * uniform(rng);
+  return s;
+}
+
+// Central differences of the energy the system returns, against its force.
+template <int D>
+double worst_gradient_error(Friction<D>& system, const Eigen::VectorXd& x, double h) {
+  Eigen::VectorXd f, unused;
+  system.evaluate(x, f);
+  double worst = 0.0, largest = 0.0;
+  for (Eigen::Index k = 0; k < x.size(); ++k) {
+    Eigen::VectorXd plus = x, minus = x;
+    plus[k] += h;
+    minus[k] -= h;
+    const double fd = -(system.evaluate(plus, unused) - system.evaluate(minus, unused)) / (2.0 * h);
+    worst = std::max(worst, std::abs(fd - f[k]));
+    largest = std::max(largest, std::abs(f[k]));
+  }
+  return worst / largest;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE_SIG("the frictional force is minus the gradient of the incremental potential "
+                       "with frozen slip limits",
+                       "[friction][potential]", ((int D), D), 2, 3) {
+  for (double mu : {0.1, 1.0}) {
+    INFO("mu " << mu);
+    Step<D> s = loaded_step<D>(mu, 2e-3, 7);
+    Friction<D> system(s.packing);
+    system.freeze_limits(Friction<D>::coordinates_of(s.packing));
+    Eigen::VectorXd f;
+    system.evaluate(s.x, f);
+    const auto contacts = system.contacts(s.x);
+    // The scene has what the test is about: sliding and sticking contacts, turned planes.
+    const long sliding = system.sliding_contacts();
+    CHECK(sliding > 0);
+    CHECK(sliding < static_cast<long>(contacts.size()) - 3);
+    CHECK(worst_gradient_error<D>(system, s.x, 1e-7) < 1e-6);
+  }
+}
+
+TEMPLATE_TEST_CASE_SIG("one contact's reference gradient is the force loop's, and the derivative "
+                       "of its potential",
+                       "[friction][potential]", ((int D), D), 2, 3) {
+  Step<D> s = loaded_step<D>(0.5, 2e-3, 11);
+  Friction<D> system(s.packing);
+  system.freeze_limits(Friction<D>::coordinates_of(s.packing));
+  Eigen::VectorXd f;
+  const double pi = system.evaluate(s.x, f);
+  constexpr int R = rotation_dofs<D>;
+  const int n = s.packing.size();
+  // The per-contact reference, summed over the contacts.
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(f.size());
+  double energy = 0.0;
+  StepContactParameters<D> c;
+  c.kn = system.kn();
+  c.kt = system.kt();
+  for (const auto& sc : system.step_contacts(s.x)) {
+    c.spring0 = sc.spring0;
+    c.sprung = sc.sprung;
+    c.reach = sc.reach;
+    c.limit = sc.limit;
+    Vec<D> g_s;
+    Rot<D> g_w;
+    double e = 0.0;
+    step_contact_gradient<D, double>(sc.separation, sc.displacement, sc.rotation, c, g_s, g_w, e);
+    energy += e;
+    g.template segment<D>(D * sc.i) += g_s;
+    g.template segment<D>(D * sc.j) -= g_s;
+    g.template segment<R>(D * n + R * sc.i) += g_w;
+    g.template segment<R>(D * n + R * sc.j) += g_w;
+    // Its own finite differences in s.
+    for (int k = 0; k < D; ++k) {
+      const double h = 1e-7;
+      Vec<D> r_plus = sc.separation, r_minus = sc.separation, u_plus = sc.displacement,
+             u_minus = sc.displacement;
+      r_plus[k] += h, u_plus[k] += h, r_minus[k] -= h, u_minus[k] -= h;
+      Vec<D> unused_s;
+      Rot<D> unused_w;
+      double e_plus = 0.0, e_minus = 0.0;
+      step_contact_gradient<D, double>(r_plus, u_plus, sc.rotation, c, unused_s, unused_w, e_plus);
+      step_contact_gradient<D, double>(r_minus, u_minus, sc.rotation, c, unused_s, unused_w, e_minus);
+      CHECK((e_plus - e_minus) / (2.0 * h) == Approx(g_s[k]).margin(1e-9));
+    }
+  }
+  CHECK(energy == Approx(pi).epsilon(1e-12));
+  CHECK((g + f).norm() <= 1e-12 * f.norm());
+}
+
+TEMPLATE_TEST_CASE_SIG("the Hessian of the incremental potential is minus the derivative of the "
+                       "force, sliding contacts included",
+                       "[friction][potential]", ((int D), D), 2, 3) {
+  Step<D> s = loaded_step<D>(0.5, 2e-3, 5);
+  Friction<D> system(s.packing);
+  system.freeze_limits(Friction<D>::coordinates_of(s.packing));
+  Eigen::VectorXd f;
+  system.evaluate(s.x, f);
+  REQUIRE(system.sliding_contacts() > 0);
+  const Eigen::MatrixXd h = Eigen::MatrixXd(incremental_hessian<D>(system, s.x));
+  CHECK((h - h.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * h.cwiseAbs().maxCoeff());
+  const double step = 1e-7;
+  double worst = 0.0;
+  Eigen::VectorXd f_plus, f_minus;
+  for (Eigen::Index k = 0; k < s.x.size(); ++k) {
+    Eigen::VectorXd plus = s.x, minus = s.x;
+    plus[k] += step;
+    minus[k] -= step;
+    system.evaluate(plus, f_plus);
+    system.evaluate(minus, f_minus);
+    const Eigen::VectorXd column = -(f_plus - f_minus) / (2.0 * step);
+    worst = std::max(worst, (column - h.col(k)).cwiseAbs().maxCoeff());
+  }
+  CHECK(worst <= 1e-6 * h.cwiseAbs().maxCoeff());
+}
+
+}  // namespace loosepack
+
+namespace loosepack {
+namespace {
+
+// The balance of every non-rattler under the Coulomb law, and the Coulomb bound of every
+// contact, at a committed state.
+template <int D>
+void check_coulomb_balance(const Packing<D>& p, const minimise::Options& o) {
+  Friction<D> system(p);
+  const Eigen::VectorXd x = Friction<D>::coordinates_of(p);
+  Eigen::VectorXd f;
+  system.evaluate(x, f);
+  std::vector<std::pair<int, int>> pairs;
+  for (const auto& c : system.contacts(x)) {
+    pairs.emplace_back(c.i, c.j);
+    CHECK(c.tangential_force.norm() <= p.mu * c.normal_force * (1.0 + 1e-12));
+  }
+  const auto coordination = find_rattlers(p.size(), pairs, rattler_min_contacts(D, true));
+  const double bound = std::max(o.tol * system.force_scale(), o.abs_tol);
+  constexpr int R = rotation_dofs<D>;
+  double worst = 0.0;
+  for (int i = 0; i < p.size(); ++i) {
+    if (coordination.rattler[static_cast<std::size_t>(i)]) continue;
+    worst = std::max(worst, f.template segment<D>(D * i).norm());
+    worst = std::max(worst, f.template segment<R>(D * p.size() + R * i).norm());
+  }
+  CHECK(worst <= bound);
+}
+
+// A random packing relaxed without friction, then given friction mu: it balances with
+// every spring at zero.
+template <int D>
+Packing<D> jammed_with_friction(double mu, std::uint64_t seed) {
+  Packing<D> p = test::random_scene<D>(D == 2 ? 40 : 48, D == 2 ? 0.88 : 0.68, seed);
+  System<D> frictionless(p);
+  Eigen::VectorXd x = System<D>::coordinates_of(p);
+  REQUIRE(minimise::minimise(minimise::Method::Fire, frictionless, x, minimise::Options{}).converged());
+  frictionless.store_positions(x, p);
+  p.mu = mu;
+  p.kt = 0.8;
+  return p;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE_SIG("outer passes relax a strained frictional packing with FIRE and CG, "
+                       "balanced under the Coulomb law",
+                       "[friction][potential]", ((int D), D), 2, 3) {
+  using minimise::Method;
+  for (double mu : {0.1, 1.0}) {
+    // Two decompression steps of a jammed packing: the second starts from loaded springs.
+    Packing<D> start = jammed_with_friction<D>(mu, 3);
+    minimise::Options o;
+    o.max_force_evals = 200'000;
+    scale_to_packing_fraction(start, packing_fraction(start) - 2e-3);
+    REQUIRE(minimise::relax_frictional(Method::Cg, start, o).converged());
+    scale_to_packing_fraction(start, packing_fraction(start) - 2e-3);
+    for (Method m : {Method::Fire, Method::Cg}) {
+      INFO("mu " << mu << ", " << minimise::to_string(m));
+      Packing<D> p = start;
+      const minimise::Summary summary = minimise::relax_frictional(m, p, o);
+      INFO(summary.brief_report());
+      CHECK(summary.converged());
+      CHECK(summary.outer_passes >= 1);
+      check_coulomb_balance(p, o);
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE_SIG("Newton's residual falls quadratically on a small sticking packing",
+                       "[friction][potential]", ((int D), D), 2, 3) {
+  Packing<D> p = jammed_with_friction<D>(10.0, 9);
+  minimise::Options o;
+  // A small strain: Newton from there, on Pi of the step.
+  scale_to_packing_fraction(p, packing_fraction(p) - 1e-4);
+  Friction<D> system(p);
+  Eigen::VectorXd x = Friction<D>::coordinates_of(p);
+  system.freeze_limits(x);
+  std::vector<double> residuals;
+  Eigen::VectorXd f;
+  system.evaluate(x, f);
+  residuals.push_back(system.max_block_norm(f) / system.force_scale());
+  o.tol = 1e-14;
+  const auto summary = minimise::newton<D>(system, x, o, [&](const minimise::Progress& p) {
+    residuals.push_back(p.residual);
+    return true;
+  });
+  for (std::size_t k = 0; k < residuals.size(); ++k)
+    std::printf("newton %dD step %zu: residual %.3e\n", D, k, residuals[k]);
+  CHECK(system.sliding_contacts() == 0);
+  REQUIRE(residuals.size() >= 3);
+  CHECK(residuals.back() < 1e-12);
+  // Quadratic: each step above round-off squares the residual, within a constant.
+  int quadratic = 0;
+  for (std::size_t k = 1; k < residuals.size(); ++k)
+    if (residuals[k - 1] < 1e-3 && residuals[k] > 1e-13) {
+      CHECK(residuals[k] <= 1e3 * residuals[k - 1] * residuals[k - 1]);
+      ++quadratic;
+    }
+  CHECK(quadratic >= 1);
+  (void)summary;
+}
+
+}  // namespace loosepack
