@@ -135,7 +135,7 @@ class System {
   void release_limits()
     requires(Tangential::has_springs)
   {
-    springs_.limits_frozen = false;
+    if constexpr (Tangential::has_springs) springs_.limits_frozen = false;
   }
   // The contacts of x with what the incremental potential needs of them, ordered by (i, j)
   // of the pair loop's orientation.
