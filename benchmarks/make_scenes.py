@@ -5,10 +5,11 @@
 
 nj{2,3}d_1e-{4,6}: the last jammed state of a frictionless decompression (N = 1024, seed 1)
 scaled affinely to phi_c + 1e-4 and phi_c + 1e-6 (phi_c from its fit): the start of a strain
-step just above jamming. f3d_mu{0.1,1}: a frictional decompression (3D, N = 1024, seed 1) read
-from its checkpoint after accepted step 3, its springs kept, scaled to the next step's phi
-(the start of the 4th step's relaxation). f2d_mu0.5: the last jammed state of a 2D N = 64,
+step just above jamming. f3d_mu{0.01,0.1,0.2,1,10} and f2d_mu1: a frictional decompression
+(N = 1024, seed 1) read from its checkpoint after accepted step 3, its springs kept, scaled to
+the next step's phi (the start of the 4th step's relaxation). f2d_mu0.5: the last jammed state of a 2D N = 64,
 mu = 0.5 decompression (seed 1) compressed by 2e-3 (a small scene for the quick suite).
+Scenes are fixed inputs: a scene file that exists is kept, never made again.
 """
 import json
 import math
@@ -55,7 +56,12 @@ def main():
     exe, out_dir = sys.argv[1], sys.argv[2]
     work = sys.argv[3] if len(sys.argv) > 3 else "scene_work"
     os.makedirs(work, exist_ok=True)
+    def exists(name):
+        return os.path.exists(os.path.join(out_dir, name + ".json"))
+
     for dim in (2, 3):
+        if exists(f"nj{dim}d_1e-4") and exists(f"nj{dim}d_1e-6"):
+            continue
         run = os.path.join(work, f"j{dim}d")
         if not os.path.exists(os.path.join(run, "summary.json")):
             subprocess.run([exe, "decompress", "--dim", str(dim), "--n", "1024", "--mu", "0",
@@ -64,9 +70,12 @@ def main():
         jammed = json.load(open(os.path.join(run, "jammed.json")))
         for tag, dphi in (("1e-4", 1e-4), ("1e-6", 1e-6)):
             write(os.path.join(out_dir, f"nj{dim}d_{tag}.json"), scaled(jammed, phi_c + dphi))
-    for mu in ("0.1", "1"):
-        run = os.path.join(work, f"f3d_mu{mu}")
-        proc = subprocess.Popen([exe, "decompress", "--dim", "3", "--n", "1024", "--mu", mu,
+    for dim, mu in ((3, "0.01"), (3, "0.1"), (3, "0.2"), (3, "1"), (3, "10"), (2, "1")):
+        name = f"f{dim}d_mu{mu}"
+        if exists(name):
+            continue
+        run = os.path.join(work, name)
+        proc = subprocess.Popen([exe, "decompress", "--dim", str(dim), "--n", "1024", "--mu", mu,
                                  "--seed", "1", "--out", run, "--quiet"])
         ckpt = None
         while proc.poll() is None:
@@ -83,8 +92,10 @@ def main():
         if ckpt is None or ckpt["progress"]["trace"][-1]["step"] != 3:
             sys.exit(f"mu = {mu}: checkpoint after step 3 not caught")
         state = ckpt["state"]
-        write(os.path.join(out_dir, f"f3d_mu{mu}.json"),
+        write(os.path.join(out_dir, name + ".json"),
               scaled(state, state["phi"] - ckpt["progress"]["step_size"]))
+    if exists("f2d_mu0.5"):
+        return
     run = os.path.join(work, "f2d_mu0.5")
     if not os.path.exists(os.path.join(run, "summary.json")):
         subprocess.run([exe, "decompress", "--dim", "2", "--n", "64", "--mu", "0.5", "--seed", "1",

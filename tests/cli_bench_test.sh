@@ -30,7 +30,7 @@ for s in s3d_065 s2d_086 nj2d_1e-4 f2d_mu0.5; do
     grep -q "^$s,[^,]*,[23],[0-9]*,$m," "$tmp/out/summary.csv" || fail "no row for $s $m"
   done
 done
-grep -q '^f2d_mu0.5,frictional,2,64,newton,not_applicable,' "$tmp/out/summary.csv" || fail "newton on friction"
+grep -q '^f2d_mu0.5,frictional,2,64,newton,converged,' "$tmp/out/summary.csv" || fail "newton on friction"
 if /usr/bin/python3 -c 'import matplotlib' 2> /dev/null; then
   for c in speed_accuracy scaling failure_map; do
     [[ -s "$tmp/out/$c.png" && -s "$tmp/out/$c.svg" ]] || fail "chart $c"

@@ -194,15 +194,16 @@ TEST_CASE("the bench plan follows the filters and refuses unknown names", "[benc
   c.methods = {"newton", "cg"};
   const lb::Plan plan = lb::make_plan(c);
   REQUIRE(plan.scenes.size() == 2);
-  // f2d_mu0.5: cg twice, newton once (not applicable with friction); scaling: cg and newton.
-  REQUIRE(plan.runs.size() == 7);
+  // f2d_mu0.5: cg and newton twice each; scaling: cg and newton twice each.
+  REQUIRE(plan.runs.size() == 8);
   CHECK(plan.runs[0].kind == "suite");
   CHECK(plan.runs[0].method.name == "cg");
   CHECK(plan.runs[1].repeat == 1);
   CHECK(plan.runs[2].method.name == "newton");
   CHECK(plan.runs[2].method.options.max_force_evals == 50'000);
-  CHECK(plan.runs[3].kind == "scaling");
-  CHECK(plan.scenes[plan.runs[3].scene].name == "random3d_n256");
+  CHECK(plan.runs[3].repeat == 1);
+  CHECK(plan.runs[4].kind == "scaling");
+  CHECK(plan.scenes[plan.runs[4].scene].name == "random3d_n256");
 
   const auto message = [&](lb::PlanConfig bad) {
     try {

@@ -37,7 +37,8 @@ TEST_CASE("a bench run reports its minimum, its distance to it and a trace", "[b
   for (const char* name : {"fire", "fire2006", "cg", "lbfgs", "newton"}) {
     INFO(name);
     const lb::RunResult r = lb::run_method(scene, spec(name), 0, ref, e_ref);
-    CHECK(r.summary.converged() == (std::string(name) != "newton"));
+    // Newton polishes to the round-off floor of the forces, where it converges too.
+    CHECK(r.summary.converged());
     CHECK(r.applicable);
     CHECK(r.n == 128);
     CHECK(r.force_evals >= r.summary.force_evals);
@@ -62,12 +63,22 @@ TEST_CASE("a bench run reports its minimum, its distance to it and a trace", "[b
   CHECK(n.distance_to_reference < 1e-9);
 }
 
-TEST_CASE("newton on a frictional scene is reported as not applicable", "[bench]") {
+TEST_CASE("every method relaxes a frictional scene in outer passes, newton from FIRE's end", "[bench]") {
   lb::Scene scene = lb::random_scene(2, 32, 0.9, 3);
   std::get<loosepack::Packing<2>>(scene.packing).mu = 0.5;
-  const lb::RunResult r = lb::run_method(scene, spec("newton"), 0, {}, 0.0);
-  CHECK_FALSE(r.applicable);
-  CHECK(r.force_evals == 0);
+  for (const char* name : {"fire", "cg", "lbfgs", "newton"}) {
+    INFO(name);
+    const lb::RunResult r = lb::run_method(scene, spec(name), 0, {}, 0.0);
+    CHECK(r.applicable);
+    CHECK(r.summary.converged());
+    CHECK(r.summary.outer_passes >= 1);
+    CHECK(r.force_evals == r.summary.force_evals);
+    CHECK(r.contacts > 0);
+    REQUIRE(r.trace.size() >= 2);
+    for (std::size_t k = 1; k < r.trace.size(); ++k)
+      CHECK(r.trace[k].force_evals >= r.trace[k - 1].force_evals);
+    if (std::string(name) == "newton") CHECK(r.start_residual <= lb::polish_from);
+  }
 }
 
 TEST_CASE("the suite's CSV has one row per run and per scene and method", "[bench]") {

@@ -39,33 +39,6 @@ std::pair<DecompressionProgress<D>, minimise::Summary> prepare_and_report(const 
   return {std::move(progress), last};
 }
 
-// Force and torque balance of every non-rattler, and the Coulomb bound of every contact, at
-// a committed state (rotations zero, springs as committed).
-template <int D>
-void check_frictional_state(const Packing<D>& p, const minimise::Options& o) {
-  System<D, SpringTangential> system(p);
-  const Eigen::VectorXd x = System<D, SpringTangential>::coordinates_of(p);
-  Eigen::VectorXd f;
-  system.evaluate(x, f);
-  const auto contacts = system.contacts(x);
-  std::vector<std::pair<int, int>> pairs;
-  for (const auto& c : contacts) {
-    pairs.emplace_back(c.i, c.j);
-    CHECK(c.tangential_force.norm() <= p.mu * c.normal_force * (1.0 + 1e-12));
-  }
-  const auto coordination = find_rattlers(p.size(), pairs, rattler_min_contacts(D, true));
-  const double bound = std::max(o.tol * system.force_scale(), o.abs_tol);
-  constexpr int R = rotation_dofs<D>;
-  double worst_force = 0.0, worst_torque = 0.0;
-  for (int i = 0; i < p.size(); ++i) {
-    if (coordination.rattler[static_cast<std::size_t>(i)]) continue;
-    worst_force = std::max(worst_force, f.template segment<D>(D * i).norm());
-    worst_torque = std::max(worst_torque, f.template segment<R>(D * p.size() + R * i).norm());
-  }
-  CHECK(worst_force <= bound);
-  CHECK(worst_torque <= bound);
-}
-
 }  // namespace
 
 TEMPLATE_TEST_CASE_SIG("every accepted frictional state balances forces and torques and obeys "
@@ -81,9 +54,9 @@ TEMPLATE_TEST_CASE_SIG("every accepted frictional state balances forces and torq
     hooks.after_step = [&](const DecompressionProgress<D>& p, const TrialReport& trial) {
       if (trial.outcome != TrialOutcome::Accepted) return;
       ++accepted;
-      check_frictional_state(p.jammed, config.minimiser);
+      test::check_frictional_state(p.jammed, config.minimiser);
     };
-    check_frictional_state(progress.jammed, config.minimiser);
+    test::check_frictional_state(progress.jammed, config.minimiser);
     continue_decompression<D>(config, progress, hooks);
     CHECK(accepted >= 3);
     const auto result = decompression_result(config, progress);
@@ -109,7 +82,7 @@ TEMPLATE_TEST_CASE_SIG("a decompression relaxed in outer passes of CG on the inc
     passes += trial.summary.outer_passes;
     if (trial.outcome != TrialOutcome::Accepted) return;
     ++accepted;
-    check_frictional_state(p.jammed, config.minimiser);
+    test::check_frictional_state(p.jammed, config.minimiser);
   };
   continue_decompression<D>(config, progress, hooks);
   CHECK(accepted >= 3);
@@ -154,9 +127,9 @@ TEST_CASE("with a commit interval, relaxations commit their springs in rounds an
     CHECK(trial.summary.spring_commits <= trial.summary.force_evals / config.commit_interval);
     CHECK(trial.summary.force_evals <= config.minimiser.max_force_evals);
     most = std::max(most, trial.summary.spring_commits);
-    if (trial.outcome == TrialOutcome::Accepted) check_frictional_state(p.jammed, config.minimiser);
+    if (trial.outcome == TrialOutcome::Accepted) test::check_frictional_state(p.jammed, config.minimiser);
   };
-  check_frictional_state(progress.jammed, config.minimiser);
+  test::check_frictional_state(progress.jammed, config.minimiser);
   continue_decompression<2>(config, progress, hooks);
   CHECK(commits > 0);
   CHECK(most > 1);
@@ -336,7 +309,7 @@ TEST_CASE("where FIRE stalls in the last relaxation of the frictional preparatio
   CHECK(last.force_evals > last.stalled_evals);
   CHECK(last.force_evals <= prep_final_budget_factor * config.minimiser.max_force_evals);
   CHECK(progress.trace.front().force_evals == last.force_evals);
-  check_frictional_state(progress.jammed, config.minimiser);
+  test::check_frictional_state(progress.jammed, config.minimiser);
 }
 
 TEST_CASE("a preparation whose last relaxation converges with FIRE does not use damped dynamics",
@@ -377,21 +350,23 @@ TEST_CASE("where damped dynamics stalls too, the preparation commits its springs
   CHECK(last.force_evals <= prep_final_budget_factor * config.minimiser.max_force_evals);
   CHECK(progress.trace.front().force_evals == last.force_evals);
   CHECK(progress.force_evals == total);
-  check_frictional_state(progress.jammed, config.minimiser);
+  test::check_frictional_state(progress.jammed, config.minimiser);
 }
 
-TEST_CASE("2D N = 1024, mu = 0.01, seed 1: FIRE stalls in the preparation, damped dynamics finishes it",
+TEST_CASE("2D N = 1024, mu = 0.01, seed 1: the preparation balances with the stall remedies",
           "[friction][protocol][validation]") {
-  // The defaults of `loosepack decompress --dim 2 --mu 0.01 --prep frictional`. With FIRE
-  // alone this preparation fails (stalled after 208,334 evaluations at residual 5.5e-6).
+  // The defaults of `loosepack decompress --dim 2 --mu 0.01 --prep frictional`. With an
+  // absolute floor of 1e-14 FIRE stalled here (208,334 evaluations, residual 5.5e-6) and
+  // damped dynamics finished it; with the round-off floor of the forces (6.7e-14 at this
+  // box) the dilute start of the compression balances sooner, the path differs, and FIRE
+  // converges after one commit. The remedies themselves are forced in the test above.
   auto config = test::frictional_config(2, 1024, 0.01, 1);
   config.prep = "frictional";
   config.commit_interval = 0;  // the stall remedies alone
   const auto [progress, last] = prepare_and_report<2>(config);
   INFO(last.brief_report());
-  CHECK(last.stalled_evals > 0);
   REQUIRE(last.converged());
-  check_frictional_state(progress.jammed, config.minimiser);
+  test::check_frictional_state(progress.jammed, config.minimiser);
 }
 
 }  // namespace loosepack
@@ -410,7 +385,7 @@ TEST_CASE("2D N = 1024, mu = 0.001, seed 1: FIRE and damped dynamics stall in th
   INFO(last.brief_report());
   CHECK(last.spring_commits >= 1);
   REQUIRE(last.converged());
-  check_frictional_state(progress.jammed, config.minimiser);
+  test::check_frictional_state(progress.jammed, config.minimiser);
 }
 
 }  // namespace loosepack

@@ -1,8 +1,16 @@
 #pragma once
 // Scenes and configurations shared by the tests.
+#include <algorithm>
 #include <cstdint>
+#include <utility>
+#include <vector>
 
+#include <catch2/catch.hpp>
+
+#include "loosepack/analysis/rattlers.hpp"
 #include "loosepack/core/packing.hpp"
+#include "loosepack/energy/system.hpp"
+#include "loosepack/minimise/options.hpp"
 #include "loosepack/protocol/decompression.hpp"
 
 namespace loosepack::test {
@@ -26,6 +34,33 @@ inline DecompressionConfig frictional_config(int dim, int n, double mu, std::uin
   c.minimiser.stall_window = frictional_stall_window;
   c.commit_interval = frictional_commit_interval;
   return c;
+}
+
+// Force and torque balance of every non-rattler to the stopping rule of o (with the
+// system's round-off floor), and the Coulomb bound of every contact, at a committed
+// frictional state, under the Coulomb law.
+template <int D>
+void check_frictional_state(const Packing<D>& p, const minimise::Options& o) {
+  System<D, SpringTangential> system(p);
+  const Eigen::VectorXd x = System<D, SpringTangential>::coordinates_of(p);
+  Eigen::VectorXd f;
+  system.evaluate(x, f);
+  std::vector<std::pair<int, int>> pairs;
+  for (const auto& c : system.contacts(x)) {
+    pairs.emplace_back(c.i, c.j);
+    CHECK(c.tangential_force.norm() <= p.mu * c.normal_force * (1.0 + 1e-12));
+  }
+  const auto coordination = find_rattlers(p.size(), pairs, rattler_min_contacts(D, true));
+  const double bound = minimise::force_bound(system.force_scale(), o, system.force_floor());
+  constexpr int R = rotation_dofs<D>;
+  double worst_force = 0.0, worst_torque = 0.0;
+  for (int i = 0; i < p.size(); ++i) {
+    if (coordination.rattler[static_cast<std::size_t>(i)]) continue;
+    worst_force = std::max(worst_force, f.template segment<D>(D * i).norm());
+    worst_torque = std::max(worst_torque, f.template segment<R>(D * p.size() + R * i).norm());
+  }
+  CHECK(worst_force <= bound);
+  CHECK(worst_torque <= bound);
 }
 
 }  // namespace loosepack::test

@@ -179,31 +179,6 @@ TEMPLATE_TEST_CASE_SIG("the Hessian of the incremental potential is minus the de
 namespace loosepack {
 namespace {
 
-// The balance of every non-rattler under the Coulomb law, and the Coulomb bound of every
-// contact, at a committed state.
-template <int D>
-void check_coulomb_balance(const Packing<D>& p, const minimise::Options& o) {
-  Friction<D> system(p);
-  const Eigen::VectorXd x = Friction<D>::coordinates_of(p);
-  Eigen::VectorXd f;
-  system.evaluate(x, f);
-  std::vector<std::pair<int, int>> pairs;
-  for (const auto& c : system.contacts(x)) {
-    pairs.emplace_back(c.i, c.j);
-    CHECK(c.tangential_force.norm() <= p.mu * c.normal_force * (1.0 + 1e-12));
-  }
-  const auto coordination = find_rattlers(p.size(), pairs, rattler_min_contacts(D, true));
-  const double bound = std::max(o.tol * system.force_scale(), o.abs_tol);
-  constexpr int R = rotation_dofs<D>;
-  double worst = 0.0;
-  for (int i = 0; i < p.size(); ++i) {
-    if (coordination.rattler[static_cast<std::size_t>(i)]) continue;
-    worst = std::max(worst, f.template segment<D>(D * i).norm());
-    worst = std::max(worst, f.template segment<R>(D * p.size() + R * i).norm());
-  }
-  CHECK(worst <= bound);
-}
-
 // A random packing relaxed without friction, then given friction mu: it balances with
 // every spring at zero.
 template <int D>
@@ -239,7 +214,7 @@ TEMPLATE_TEST_CASE_SIG("outer passes relax a strained frictional packing with FI
       INFO(summary.brief_report());
       CHECK(summary.converged());
       CHECK(summary.outer_passes >= 1);
-      check_coulomb_balance(p, o);
+      test::check_frictional_state(p, o);
     }
   }
 }

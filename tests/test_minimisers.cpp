@@ -491,7 +491,7 @@ void check_relaxes_packing(lm::Method m, loosepack::Packing<D> p) {
   const double e = system.evaluate(x, f);
   CHECK(std::isfinite(e));
   CHECK(e > 0.0);  // still jammed: the test is about relaxing, not emptying, the packing
-  CHECK(system.max_block_norm(f) <= std::max(o.tol * system.force_scale(), o.abs_tol));
+  CHECK(system.max_block_norm(f) <= minimise::force_bound(system.force_scale(), o, system.force_floor()));
   // Newton's third law: the forces of a periodic packing sum to zero.
   Eigen::Matrix<double, D, 1> total = Eigen::Matrix<double, D, 1>::Zero();
   for (int i = 0; i < p.size(); ++i) total += f.template segment<D>(D * i);

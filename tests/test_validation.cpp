@@ -41,7 +41,7 @@ SeedResult decompress_and_check(std::uint64_t seed) {
   const Eigen::VectorXd x = System<D>::coordinates_of(progress.jammed);
   Eigen::VectorXd force;
   system.evaluate(x, force);
-  const double bound = std::max(config.minimiser.tol * system.force_scale(), config.minimiser.abs_tol);
+  const double bound = minimise::force_bound(system.force_scale(), config.minimiser, system.force_floor());
   CHECK(system.max_block_norm(force) <= bound);
   return {result.fit.phi_c, result.fit.z_c};
 }

@@ -67,9 +67,7 @@ Plan make_plan(const PlanConfig& c) {
     const std::size_t before = plan.runs.size();
     for (const auto& m : methods) {
       if (!selected(c.methods, m.name)) continue;
-      // No Hessian with friction: one run reports newton as not applicable.
-      const int repeats = m.method == minimise::Method::Newton && scene.frictional() ? 1 : c.repeats;
-      for (int k = 0; k < repeats; ++k) plan.runs.push_back({kind, index, m, k});
+      for (int k = 0; k < c.repeats; ++k) plan.runs.push_back({kind, index, m, k});
     }
     if (plan.runs.size() > before) plan.scenes.push_back(std::move(scene));
   };

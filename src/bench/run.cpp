@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "loosepack/analysis/measure.hpp"
 #include "loosepack/core/errors.hpp"
 #include "loosepack/energy/system.hpp"
+#include "loosepack/minimise/frictional.hpp"
 #include "loosepack/minimise/minimise.hpp"
 
 namespace loosepack::bench {
@@ -90,6 +92,37 @@ lm::Summary fire_then_newton(System<D>& system, Eigen::VectorXd& x, const lm::Op
   return lm::newton<D>(system, x, newton_options(), cb);
 }
 
+// A frictional scene relaxed as decompress does (minimise/frictional.hpp): outer passes of
+// the method on the incremental potential, each committed. newton: FIRE 2.0 passes to
+// polish_from, then Newton passes to newton_tol. Leaves the relaxed state in packing.
+template <int D>
+lm::Summary relax_frictional_scene(Packing<D>& packing, const MethodSpec& spec, RunResult& r,
+                                   Clock::time_point t0, long& newton_from) {
+  if (spec.method != lm::Method::Newton) {
+    TraceRecorder rec(r.trace, t0, 0);
+    return lm::relax_frictional(spec.method, packing, spec.options, rec.callback());
+  }
+  lm::Options fo = spec.options;
+  fo.tol = polish_from;
+  TraceRecorder fire_trace(r.trace, t0, 0);
+  const lm::Summary fs = lm::relax_frictional(lm::Method::Fire, packing, fo, fire_trace.callback());
+  r.start_residual = fs.max_residual;
+  newton_from = fs.force_evals;
+  TraceRecorder newton_trace(r.trace, t0, fs.force_evals);
+  newton_trace.add(0, fs.max_residual);
+  auto cb = [&newton_trace](const lm::Progress& p) {
+    newton_trace.add(p.force_evals, p.residual);
+    return true;
+  };
+  lm::Options no = newton_options();
+  no.max_force_evals = spec.options.max_force_evals;  // Newton steps are few; passes add up
+  lm::Summary ns = lm::relax_frictional(lm::Method::Newton, packing, no, cb);
+  ns.force_evals += fs.force_evals;
+  ns.iterations += fs.iterations;
+  ns.outer_passes += fs.outer_passes;
+  return ns;
+}
+
 template <int D, class T>
 RunResult run_typed(const Scene& scene, const Packing<D>& packing, const MethodSpec& spec,
                     int repeat, const std::vector<double>& reference, double reference_energy) {
@@ -101,39 +134,57 @@ RunResult run_typed(const Scene& scene, const Packing<D>& packing, const MethodS
   r.method = spec.name;
   r.repeat = repeat;
 
-  System<D, T> system(packing);
+  Packing<D> relaxed = packing;
+  std::optional<System<D, T>> frictionless;
   Eigen::VectorXd x = System<D, T>::coordinates_of(packing);
   const auto t0 = Clock::now();
-  if (spec.method == lm::Method::Newton) {
-    if constexpr (T::has_springs) {
-      // No Hessian of a frictional system here: reported in the failure map, never run.
-      r.applicable = false;
-      r.summary.method = lm::Method::Newton;
-      return r;
-    } else {
-      lm::Summary fs;
-      r.summary = fire_then_newton<D>(system, x, spec.options, &r.trace, t0, &fs);
-      r.start_residual = fs.max_residual;
-      r.force_evals = fs.force_evals + r.summary.force_evals;
-      r.iterations = r.summary.iterations;
-      for (const auto& p : r.trace)
-        if (p.force_evals > fs.force_evals && p.residual < 1e-13) {
-          long steps = 0;
-          for (const auto& q : r.trace)
-            if (q.force_evals > fs.force_evals && q.force_evals <= p.force_evals) ++steps;
-          r.newton_steps_to_1e13 = steps;
-          break;
-        }
-    }
+  long newton_from = -1;  // evaluations before the Newton stage of newton
+  if constexpr (T::has_springs) {
+    r.summary = relax_frictional_scene<D>(relaxed, spec, r, t0, newton_from);
+    r.force_evals = r.summary.force_evals;
+    r.iterations = r.summary.iterations;
+  } else if (spec.method == lm::Method::Newton) {
+    frictionless.emplace(packing);
+    lm::Summary fs;
+    r.summary = fire_then_newton<D>(*frictionless, x, spec.options, &r.trace, t0, &fs);
+    r.start_residual = fs.max_residual;
+    newton_from = fs.force_evals;
+    r.force_evals = fs.force_evals + r.summary.force_evals;
+    r.iterations = r.summary.iterations;
   } else {
+    frictionless.emplace(packing);
     TraceRecorder rec(r.trace, t0, 0);
-    r.summary = lm::minimise(spec.method, system, x, spec.options, rec.callback());
+    r.summary = lm::minimise(spec.method, *frictionless, x, spec.options, rec.callback());
     r.force_evals = r.summary.force_evals;
     r.iterations = r.summary.iterations;
   }
   r.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   r.trace.push_back({r.wall_seconds, r.force_evals, r.summary.max_residual});
+  if (newton_from >= 0) {
+    // Newton steps to 1e-13: the trace points after the FIRE stage's end.
+    long steps = 0;
+    for (const auto& p : r.trace) {
+      if (p.force_evals <= newton_from) continue;
+      ++steps;
+      if (p.residual < 1e-13) {
+        r.newton_steps_to_1e13 = steps;
+        break;
+      }
+    }
+  }
 
+  if constexpr (T::has_springs) {
+    System<D, T> committed(relaxed);
+    const auto m = measure(committed, System<D, T>::coordinates_of(relaxed), packing_fraction(relaxed));
+    r.phi = m.phi;
+    r.pressure = m.pressure;
+    r.energy_per_particle = m.energy_per_particle;
+    r.z = m.z;
+    r.contacts = m.contacts;
+    r.rattlers = m.rattlers;
+    return r;
+  }
+  System<D, T>& system = *frictionless;
   const auto m = measure(system, x, packing_fraction(packing));
   r.phi = m.phi;
   r.pressure = m.pressure;
@@ -142,7 +193,7 @@ RunResult run_typed(const Scene& scene, const Packing<D>& packing, const MethodS
   r.contacts = m.contacts;
   r.rattlers = m.rattlers;
 
-  if constexpr (!T::has_springs) {
+  {
     if (reference.empty()) return r;  // scaling runs: timing only
     // The minimum this run is in: its end polished by Newton (already polished for newton).
     Eigen::VectorXd own = x;

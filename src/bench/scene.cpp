@@ -46,7 +46,9 @@ constexpr SuiteEntry suite_table[] = {
     {"s3d_070", "shared", false},         {"s3d_065_big", "shared", false},
     {"nj2d_1e-4", "near_jamming", true},  {"nj2d_1e-6", "near_jamming", false},
     {"nj3d_1e-4", "near_jamming", false}, {"nj3d_1e-6", "near_jamming", false},
-    {"f3d_mu0.1", "frictional", false},   {"f3d_mu1", "frictional", false},
+    {"f3d_mu0.01", "frictional", false},  {"f3d_mu0.1", "frictional", false},
+    {"f3d_mu0.2", "frictional", false},   {"f3d_mu1", "frictional", false},
+    {"f3d_mu10", "frictional", false},    {"f2d_mu1", "frictional", false},
     {"f2d_mu0.5", "frictional", true},
 };
 

@@ -11,8 +11,17 @@
 namespace loosepack::minimise {
 
 namespace {
-// Passes in a row whose starting residual does not halve before the loop counts as stalled.
-constexpr int passes_without_progress = 8;
+// The outer loop converges linearly (the start residual falls by 0.8-0.85 per pass on 3D
+// N = 1024, mu = 0.2), and where a step sets the packing sliding it first rises for a
+// few passes before falling again; where the packing collapses, the residual stays high
+// while the energy falls from pass to pass. The loop counts as stalled after this many
+// passes in a row with neither a start residual nor an energy below 0.9 of the last
+// ones that counted as progress. (With 30, trials of 3D N = 1024, mu = 0.2, seed 2 near
+// jamming stalled in their slide at residuals 1e-3 to 5e-3; with 100 that run brackets.)
+constexpr int passes_without_progress = 100;
+constexpr double progress_factor = 0.9;
+// Inexact passes: a pass balances Pi to this fraction of the residual it starts from.
+constexpr double inner_tol_factor = 0.1;
 }  // namespace
 
 template <int D>
@@ -23,6 +32,7 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
   if (!o.is_valid(&why)) throw InputError("invalid minimiser options: " + why);
   long evals = 0, iterations = 0, passes = 0;
   double best = std::numeric_limits<double>::infinity();
+  double lowest_energy = std::numeric_limits<double>::infinity();
   int without_progress = 0;
   const auto finish = [&](Summary s) {
     s.method = method;
@@ -31,6 +41,20 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
     s.outer_passes = passes;
     s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return s;
+  };
+  // An ending short of balance reports the committed state under the Coulomb law (the
+  // state the packing holds), not the inner residual on Pi.
+  const auto committed_ending = [&](Termination t) {
+    Frictional committed(packing);
+    Eigen::VectorXd f;
+    const double energy = committed.evaluate(Frictional::coordinates_of(packing), f);
+    const detail::Measure m = detail::measure(committed, energy, f);
+    Summary s;
+    s.termination = t;
+    s.energy = m.energy;
+    s.max_force = m.max_force;
+    s.max_residual = m.residual();
+    return finish(s);
   };
   for (;;) {
     Frictional system(packing);
@@ -49,12 +73,16 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
       at_start.termination = Termination::Diverged;
       return finish(at_start);
     }
-    if (force_converged(start.max_force, start.force_scale, o)) {
+    if (force_converged(start.max_force, start.force_scale, o, start.force_floor)) {
       at_start.termination = Termination::Converged;
       return finish(at_start);
     }
-    if (start.residual() < 0.5 * best) {
-      best = start.residual();
+    // The references move only where progress is made, so that a slow steady fall counts.
+    const bool balancing = start.residual() < progress_factor * best;
+    const bool collapsing = start.energy < progress_factor * lowest_energy;
+    if (balancing) best = start.residual();
+    if (collapsing) lowest_energy = start.energy;
+    if (balancing || collapsing) {
       without_progress = 0;
     } else {
       ++without_progress;
@@ -69,12 +97,32 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
     }
     Options inner = o;
     inner.max_force_evals = o.max_force_evals - evals;
-    const Summary s = minimise(method, system, x, inner, cb);
+    // A pass needs to balance Pi only a decade below the Coulomb-law residual it starts
+    // from, since the limits it freezes are off by about that much (3D N = 1024, mu = 0.2,
+    // a trial 6e-4 below its last jammed state, to balance from 9e-2: 5,600 evaluations
+    // for 100 passes, against 19,000 at a hundredth and 45,000 for exact passes); the last
+    // passes go to half the tolerance, so that a commit can start balanced.
+    inner.tol = std::max(0.5 * o.tol, inner_tol_factor * start.residual());
+    // The callback sees the evaluations of all passes so far.
+    const long evals_before = evals;
+    const Callback pass_cb = cb ? Callback([&cb, evals_before](const Progress& p) {
+      Progress total = p;
+      total.force_evals += evals_before;
+      return cb(total);
+    })
+                                : Callback{};
+    const Summary s = minimise(method, system, x, inner, pass_cb);
     ++passes;
     evals += s.force_evals;
     iterations += s.iterations;
     system.store_state(x, packing);
-    if (!s.converged()) return finish(s);
+    // A pass whose inner solve stalls, or whose line search finds no lower Pi (its energy
+    // changes fall below the round-off of the total near the minimum), still lowered Pi:
+    // it is committed like a converged one, and the next pass starts from it. The rule on
+    // passes without progress above ends the loop where that leads nowhere.
+    const bool inexact_pass = s.termination == Termination::Stalled ||
+                              s.termination == Termination::LineSearchFailed;
+    if (!s.converged() && !inexact_pass) return finish(committed_ending(s.termination));
   }
 }
 

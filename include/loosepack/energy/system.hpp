@@ -5,6 +5,7 @@
 // followed by the arc-length rotations q_i = R_i theta_i of every particle, and the
 // generalised forces by tau_i / R_i (DESIGN.md section 2).
 #include <type_traits>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -117,6 +118,13 @@ class System {
   double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force);
   double max_block_norm(const Eigen::VectorXd& v) const;
   double force_scale() const { return totals_.mean_normal_force; }
+  // The round-off of a force formed from positions of magnitude L: about eps k_n L per
+  // contact, a few contacts per particle. (Translating a 2D N = 1024 packing at p = 1.7e-5,
+  // L = 37.6, by a constant moves its max force between 2.0e-14 and 3.6e-14.) No minimiser
+  // can balance a packing below it; the stopping rule's absolute floor is at least this.
+  double force_floor() const {
+    return 8.0 * std::numeric_limits<double>::epsilon() * normal_.kn * box_.side;
+  }
   const ContactTotals& totals() const { return totals_; }
 
   // Every contact (overlap > 0) at x, ordered by (i, j).

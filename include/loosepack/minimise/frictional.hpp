@@ -15,8 +15,10 @@ namespace loosepack::minimise {
 
 // Relaxes packing (in/out: its positions and committed springs) with method on Pi. The
 // budget, stall window and callback apply to each pass's minimisation, the budget to all
-// of them together. Ends Converged when a pass starts balanced (the stopping rule under
-// the Coulomb law); with the inner termination when a pass does not converge; Stalled
+// of them together; the callback's evaluation count is that of all passes so far.
+// Ends Converged when a pass starts balanced (the stopping rule under the Coulomb law).
+// A pass that stalls or whose line search fails is committed and followed by the next;
+// any other inner ending (budget, divergence, callback) ends the loop with it. Stalled
 // after friction_max_passes passes or when the balance at the start of the passes stops
 // improving. The packing holds the state reached, committed, in every case.
 template <int D>

@@ -166,7 +166,7 @@ Summary lbfgs(P& problem, Eigen::VectorXd& x, const Options& o, const Callback& 
     // A threshold below round-off of the initial force would push the scaled steps past
     // Luksan's absolute step limit (1e16); such a run ends Stalled instead.
     const double threshold =
-        std::max({o.tol * run.best.force_scale, o.abs_tol, 1e-14 * g_big});
+        std::max(force_bound(run.best.force_scale, o, run.best.force_floor), 1e-14 * g_big);
     run.c = o.max_step * threshold / (g_big * gradient_at_threshold);
     run.s = gradient_at_threshold / (threshold * run.c);
     for (Eigen::Index i = 0; i < n; ++i) run.y0[static_cast<std::size_t>(i)] = run.x[i] / run.c;

@@ -27,6 +27,15 @@ concept Problem = requires(P& p, const P& cp, const Eigen::VectorXd& x, Eigen::V
   { cp.force_scale() } -> std::convertible_to<double>;
 };
 
+// The round-off floor of a problem's forces (System::force_floor), 0 where it has none.
+template <class P>
+double force_floor_of(const P& p) {
+  if constexpr (requires { { p.force_floor() } -> std::convertible_to<double>; })
+    return p.force_floor();
+  else
+    return 0.0;
+}
+
 // A problem that can also measure energy changes precisely: after set_energy_anchor(a),
 // energy_change() is E(x) - E(a) of the last evaluation, computed contact by contact from
 // the displacements, so that it keeps full relative precision where E(x) - E(a) formed
@@ -102,7 +111,7 @@ struct Options {
 
   // Frictional relaxations (frictional.hpp): outer passes of minimisation at frozen slip
   // limits, each ended by a commit of the springs, before the run counts as Stalled.
-  int friction_max_passes = 100;
+  int friction_max_passes = 1000;
 
   // True when every option is in range; otherwise names the first bad one in *why.
   bool is_valid(std::string* why) const;
@@ -146,9 +155,14 @@ struct Summary {
 // only). The integrator stays semi-implicit Euler (the paper used velocity Verlet).
 Options fire_2006(Options o);
 
-// The shared stopping rule of DESIGN.md section 4.
-inline bool force_converged(double max_force, double force_scale, const Options& o) {
-  return max_force <= std::max(o.tol * force_scale, o.abs_tol);
+// The shared stopping rule of DESIGN.md section 4: the absolute floor is abs_tol or the
+// round-off floor of the problem's forces, whichever is larger.
+inline double force_bound(double force_scale, const Options& o, double floor = 0.0) {
+  return std::max({o.tol * force_scale, o.abs_tol, floor});
+}
+inline bool force_converged(double max_force, double force_scale, const Options& o,
+                            double floor = 0.0) {
+  return max_force <= force_bound(force_scale, o, floor);
 }
 inline double relative_residual(double max_force, double force_scale) {
   return force_scale > 0.0 ? max_force / force_scale : (max_force > 0.0 ? max_force : 0.0);
@@ -162,13 +176,15 @@ struct Measure {
   double energy = 0.0;
   double max_force = 0.0;
   double force_scale = 0.0;
+  double force_floor = 0.0;
   double residual() const { return relative_residual(max_force, force_scale); }
 };
 
 // Measured right after p.evaluate(), since force_scale() refers to the last evaluation.
 template <Problem P>
 Measure measure(const P& p, double energy, const Eigen::VectorXd& f) {
-  return {energy, static_cast<double>(p.max_block_norm(f)), static_cast<double>(p.force_scale())};
+  return {energy, static_cast<double>(p.max_block_norm(f)), static_cast<double>(p.force_scale()),
+          force_floor_of(p)};
 }
 
 inline bool all_finite(double energy, const Eigen::VectorXd& f) {
@@ -186,7 +202,7 @@ class Monitor {
   long force_evals() const { return evals_; }
   long iterations() const { return iterations_; }
   bool converged(const Measure& m) const {
-    return force_converged(m.max_force, m.force_scale, o_);
+    return force_converged(m.max_force, m.force_scale, o_, m.force_floor);
   }
   // Sets the reference residual of the stall window from the initial state.
   void start(const Measure& m);
