@@ -93,8 +93,10 @@ lm::Summary fire_then_newton(System<D>& system, Eigen::VectorXd& x, const lm::Op
 }
 
 // A frictional scene relaxed as decompress does (minimise/frictional.hpp): outer passes of
-// the method on the incremental potential, each committed. newton: FIRE 2.0 passes to
-// polish_from, then Newton passes to newton_tol. Leaves the relaxed state in packing.
+// the method on the incremental potential, each committed. newton: CG passes to
+// polish_from, then Newton passes to newton_tol (FIRE passes to polish_from took 6,000 and
+// over 250,000 evaluations on f3d_mu0.01 and f3d_mu0.1, CG 1,900 and 800 to 1e-9). Leaves
+// the relaxed state in packing.
 template <int D>
 lm::Summary relax_frictional_scene(Packing<D>& packing, const MethodSpec& spec, RunResult& r,
                                    Clock::time_point t0, long& newton_from) {
@@ -104,8 +106,8 @@ lm::Summary relax_frictional_scene(Packing<D>& packing, const MethodSpec& spec, 
   }
   lm::Options fo = spec.options;
   fo.tol = polish_from;
-  TraceRecorder fire_trace(r.trace, t0, 0);
-  const lm::Summary fs = lm::relax_frictional(lm::Method::Fire, packing, fo, fire_trace.callback());
+  TraceRecorder cg_trace(r.trace, t0, 0);
+  const lm::Summary fs = lm::relax_frictional(lm::Method::Cg, packing, fo, cg_trace.callback());
   r.start_residual = fs.max_residual;
   newton_from = fs.force_evals;
   TraceRecorder newton_trace(r.trace, t0, fs.force_evals);

@@ -49,7 +49,7 @@ concept AnchoredEnergy = requires(P& p, const P& cp, const Eigen::VectorXd& x) {
 };
 
 // Fire2006: FIRE with the original parameters (Bitzek et al., PRL 97, 170201, 2006), see
-// fire_2006(). Newton: the polisher of newton.hpp, frictionless systems only. Damped:
+// fire_2006(). Newton: newton.hpp, on frictionless systems and on Pi of frictional ones. Damped:
 // damped dynamics (damped.hpp), which the frictional preparation also uses where FIRE stalls.
 enum class Method { Fire, Cg, Lbfgs, Fire2006, Newton, Damped };
 std::optional<Method> parse_method(std::string_view name);
