@@ -92,6 +92,15 @@ lm::Summary fire_then_newton(System<D>& system, Eigen::VectorXd& x, const lm::Op
   return lm::newton<D>(system, x, newton_options(), cb);
 }
 
+void record_physics(RunResult& r, const PackingMeasures& m) {
+  r.phi = m.phi;
+  r.pressure = m.pressure;
+  r.energy_per_particle = m.energy_per_particle;
+  r.z = m.z;
+  r.contacts = m.contacts;
+  r.rattlers = m.rattlers;
+}
+
 // A frictional scene relaxed as decompress does (minimise/frictional.hpp): outer passes of
 // the method on the incremental potential, each committed. newton: CG passes to
 // polish_from, then Newton passes to newton_tol (FIRE passes to polish_from took 6,000 and
@@ -177,24 +186,11 @@ RunResult run_typed(const Scene& scene, const Packing<D>& packing, const MethodS
 
   if constexpr (T::has_springs) {
     System<D, T> committed(relaxed);
-    const auto m = measure(committed, System<D, T>::coordinates_of(relaxed), packing_fraction(relaxed));
-    r.phi = m.phi;
-    r.pressure = m.pressure;
-    r.energy_per_particle = m.energy_per_particle;
-    r.z = m.z;
-    r.contacts = m.contacts;
-    r.rattlers = m.rattlers;
+    record_physics(r, measure(committed, System<D, T>::coordinates_of(relaxed), packing_fraction(relaxed)));
     return r;
   }
   System<D, T>& system = *frictionless;
-  const auto m = measure(system, x, packing_fraction(packing));
-  r.phi = m.phi;
-  r.pressure = m.pressure;
-  r.energy_per_particle = m.energy_per_particle;
-  r.z = m.z;
-  r.contacts = m.contacts;
-  r.rattlers = m.rattlers;
-
+  record_physics(r, measure(system, x, packing_fraction(packing)));
   {
     if (reference.empty()) return r;  // scaling runs: timing only
     // The minimum this run is in: its end polished by Newton (already polished for newton).
