@@ -115,6 +115,10 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
     ++passes;
     evals += s.force_evals;
     iterations += s.iterations;
+    // Committed: the slip projected onto the cone of the pass's end, contacts formed in
+    // the pass given springs, the reference moved. (Keeping the trial springs unprojected
+    // between passes instead, the fixed point of a step with one commit, cycles: 3D
+    // N = 1024, mu = 1, seed 1 stalled in every trial below phi = 0.611, p = 2e-2.)
     system.store_state(x, packing);
     // A pass whose inner solve stalls, or whose line search finds no lower Pi (its energy
     // changes fall below the round-off of the total near the minimum), still lowered Pi:
@@ -122,7 +126,7 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
     // passes without progress above ends the loop where that leads nowhere.
     const bool inexact_pass = s.termination == Termination::Stalled ||
                               s.termination == Termination::LineSearchFailed;
-    if (!s.converged() && !inexact_pass) return finish(committed_ending(s.termination));
+    if (!s.converged() && !inexact_pass) return committed_ending(s.termination);
   }
 }
 
