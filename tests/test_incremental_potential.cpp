@@ -254,3 +254,57 @@ TEMPLATE_TEST_CASE_SIG("Newton's residual falls quadratically on a small stickin
 }
 
 }  // namespace loosepack
+
+namespace loosepack {
+
+TEMPLATE_TEST_CASE_SIG("an unfinished frictional relaxation reports the state it leaves, and its "
+                       "callback counts the evaluations of every pass",
+                       "[friction][potential]", ((int D), D), 2, 3) {
+  Packing<D> p = jammed_with_friction<D>(1.0, 3);  // as in the test above
+  scale_to_packing_fraction(p, packing_fraction(p) - 2e-3);
+  minimise::Options o;
+  REQUIRE(minimise::relax_frictional(minimise::Method::Cg, p, o).converged());
+  scale_to_packing_fraction(p, packing_fraction(p) - 2e-3);
+  o.max_force_evals = 40;  // a few passes, then out of budget within one
+  long last_seen = 0;
+  bool monotone = true;
+  const minimise::Summary s =
+      minimise::relax_frictional(minimise::Method::Cg, p, o, [&](const minimise::Progress& pr) {
+        monotone = monotone && pr.force_evals >= last_seen;
+        last_seen = pr.force_evals;
+        return true;
+      });
+  INFO(s.brief_report());
+  REQUIRE_FALSE(s.converged());
+  CHECK(monotone);
+  CHECK(last_seen <= s.force_evals);
+  CHECK(last_seen > s.force_evals / 2);  // not the count of the last pass alone
+  Friction<D> committed(p);
+  Eigen::VectorXd f;
+  committed.evaluate(Friction<D>::coordinates_of(p), f);
+  CHECK(s.max_residual == Approx(committed.max_block_norm(f) / committed.force_scale()).epsilon(1e-12));
+}
+
+TEMPLATE_TEST_CASE_SIG("translating a packing moves its forces by less than the round-off floor",
+                       "[friction][potential]", ((int D), D), 2, 3) {
+  for (const double mu : {0.0, 0.5}) {
+    Packing<D> p = test::random_scene<D>(D == 2 ? 1024 : 512, D == 2 ? 0.86 : 0.65, 7);
+    p.mu = mu;
+    Friction<D> system(p);
+    const Eigen::VectorXd x = Friction<D>::coordinates_of(p);
+    Eigen::VectorXd f0, f1;
+    system.evaluate(x, f0);
+    double noise = 0.0;
+    for (const double shift : {0.1234567, 3.3, 0.7777777}) {
+      Eigen::VectorXd moved = x;
+      moved.head(D * p.size()).array() += shift;
+      system.evaluate(moved, f1);
+      noise = std::max(noise, system.max_block_norm(f1 - f0));
+    }
+    INFO("mu " << mu << ": noise " << noise << ", floor " << system.force_floor());
+    CHECK(noise > 0.0);  // the round-off is there to be bounded
+    CHECK(noise <= system.force_floor());
+  }
+}
+
+}  // namespace loosepack
