@@ -88,6 +88,10 @@ c history-reset-0      'reset=0'                      decompress --history reset
 c prep-unknown         'prep.*warm'                   decompress --prep warm --out "$out/run"
 c friction-with-cg     'minimiser cg needs an energy' decompress --mu 0.5 --minimiser cg --friction-solver coulomb --out "$out/run"
 c friction-solver      'friction solver must be'      decompress --mu 0.5 --friction-solver sometimes --out "$out/run"
+c max-step-beyond      'max step must lie'            decompress --max-step 0.9 --out "$out/run"
+c max-step-nan         'max step must lie'            decompress --max-step nan --out "$out/run"
+c prep-step-negative   'prep step must lie'           decompress --prep-step -1e-3 --out "$out/run"
+c prep-max-evals-0     'prep max evals must be'       decompress --prep-max-evals 0 --out "$out/run"
 c out-unwritable       '/proc/loosepack-test'         decompress --dim 2 --n 32 --out /proc/loosepack-test
 c out-under-a-file     'pair.json/run'                decompress --dim 2 --n 32 --out "$in/pair.json/run"
 c resume-nowhere       'resume.*no checkpoint'        decompress --resume "$work/nowhere"

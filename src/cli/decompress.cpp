@@ -333,6 +333,12 @@ Command add_decompress(CLI::App& app) {
                   "passes (outer passes of the minimiser on the incremental potential of frozen "
                   "slip limits; default for cg, lbfgs and newton)")
       ->capture_default_str();
+  sub->add_option("--max-step", c.max_step, "Largest decompression step in phi")->capture_default_str();
+  sub->add_option("--prep-step", c.prep_step,
+                  "Step in phi of the frictional preparation's compression")->capture_default_str();
+  sub->add_option("--prep-max-evals", c.prep_max_evals,
+                  "Force evaluations allowed per intermediate relaxation of the frictional "
+                  "preparation (its compression rate)")->capture_default_str();
   sub->add_option("--resolution", c.resolution,
                   fmt::format("Smallest decompression step in phi (default {:g}; {:g} with friction)",
                               c.resolution, frictional_resolution));
@@ -353,7 +359,8 @@ Command add_decompress(CLI::App& app) {
     if (resuming) {
       for (const char* flag : {"--dim", "--n", "--mu", "--seed", "--phi-init", "--prep", "--history",
                                "--minimiser", "--kt-ratio", "--tol", "--max-evals", "--stall-window",
-                               "--resolution", "--commit-interval", "--friction-solver", "--out"})
+                               "--resolution", "--commit-interval", "--friction-solver", "--max-step",
+                               "--prep-step", "--prep-max-evals", "--out"})
         if (sub->count(flag) > 0)
           throw InputError(fmt::format("--resume takes the run's settings from its checkpoint; "
                                        "do not pass {}", flag));
