@@ -131,6 +131,7 @@ lm::Summary relax_frictional_scene(Packing<D>& packing, const MethodSpec& spec, 
   ns.force_evals += fs.force_evals;
   ns.iterations += fs.iterations;
   ns.outer_passes += fs.outer_passes;
+  ns.coulomb_evals += fs.coulomb_evals;
   return ns;
 }
 

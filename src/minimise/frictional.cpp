@@ -22,6 +22,13 @@ constexpr int passes_without_progress = 100;
 constexpr double progress_factor = 0.9;
 // Inexact passes: a pass balances Pi to this fraction of the residual it starts from.
 constexpr double inner_tol_factor = 0.1;
+// Where the passes stall, FIRE on the Coulomb law continues from the committed state, at
+// most this many times per relaxation. Passes can creep without end where a packing must
+// slide far to balance: each pass's frozen limits hold back contacts whose f_n falls as
+// they slide, and the commit fixes what they slipped (3D N = 1024, mu = 1, seed 2, a trial
+// 2e-5 below phi = 0.59655: the start residual grows by 1.6 % a pass from 1.2e-6 under CG,
+// and under Newton; FIRE on the Coulomb law balances it in 5,069 evaluations).
+constexpr int coulomb_handovers = 3;
 }  // namespace
 
 template <int D>
@@ -33,12 +40,14 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
   long evals = 0, iterations = 0, passes = 0;
   double best = std::numeric_limits<double>::infinity();
   double lowest_energy = std::numeric_limits<double>::infinity();
-  int without_progress = 0;
+  int without_progress = 0, handovers = 0;
+  long coulomb_evals = 0;
   const auto finish = [&](Summary s) {
     s.method = method;
     s.force_evals = evals;
     s.iterations = iterations;
     s.outer_passes = passes;
+    s.coulomb_evals = coulomb_evals;
     s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return s;
   };
@@ -87,13 +96,39 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
     } else {
       ++without_progress;
     }
-    if (without_progress >= passes_without_progress || passes >= o.friction_max_passes) {
-      at_start.termination = Termination::Stalled;
-      return finish(at_start);
-    }
     if (evals >= o.max_force_evals) {
       at_start.termination = Termination::BudgetExhausted;
       return finish(at_start);
+    }
+    // The callback sees the evaluations of all passes so far.
+    const long evals_before = evals;
+    const Callback pass_cb = cb ? Callback([&cb, evals_before](const Progress& p) {
+      Progress total = p;
+      total.force_evals += evals_before;
+      return cb(total);
+    })
+                                : Callback{};
+    if (without_progress >= passes_without_progress || passes >= o.friction_max_passes) {
+      if (handovers == coulomb_handovers) {
+        at_start.termination = Termination::Stalled;
+        return finish(at_start);
+      }
+      ++handovers;
+      Frictional coulomb(packing);
+      Options fo = o;
+      fo.max_force_evals = o.max_force_evals - evals;
+      const Summary fs = minimise(Method::Fire, coulomb, x, fo, pass_cb);
+      evals += fs.force_evals;
+      coulomb_evals += fs.force_evals;
+      iterations += fs.iterations;
+      coulomb.store_state(x, packing);
+      const bool goes_on = fs.converged() || fs.termination == Termination::Stalled ||
+                           fs.termination == Termination::BudgetExhausted;
+      if (!goes_on) return committed_ending(fs.termination);
+      // The passes start over from FIRE's end (a converged one is accepted there).
+      best = lowest_energy = std::numeric_limits<double>::infinity();
+      without_progress = 0;
+      continue;
     }
     Options inner = o;
     inner.max_force_evals = o.max_force_evals - evals;
@@ -103,14 +138,6 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
     // for 100 passes, against 19,000 at a hundredth and 45,000 for exact passes); the last
     // passes go to half the tolerance, so that a commit can start balanced.
     inner.tol = std::max(0.5 * o.tol, inner_tol_factor * start.residual());
-    // The callback sees the evaluations of all passes so far.
-    const long evals_before = evals;
-    const Callback pass_cb = cb ? Callback([&cb, evals_before](const Progress& p) {
-      Progress total = p;
-      total.force_evals += evals_before;
-      return cb(total);
-    })
-                                : Callback{};
     const Summary s = minimise(method, system, x, inner, pass_cb);
     ++passes;
     evals += s.force_evals;

@@ -130,7 +130,10 @@ std::string Summary::brief_report() const {
   const std::string commits =
       spring_commits > 0 ? fmt::format(", {} spring commits", spring_commits) : std::string();
   const std::string passes =
-      outer_passes > 0 ? fmt::format(", {} outer passes", outer_passes) : std::string();
+      outer_passes > 0 ? fmt::format(", {} outer passes{}", outer_passes,
+                                     coulomb_evals > 0 ? fmt::format(", {} of FIRE on the Coulomb law", coulomb_evals)
+                                                       : std::string())
+                       : std::string();
   return fmt::format(
       "{}{}: {} after {} iterations ({} force evaluations{}{}), energy {:.10g}, "
       "max force {:.3e} (residual {:.3e}), {:.3f} s",

@@ -136,6 +136,7 @@ Relaxation<D> relax_once(Packing<D> p, const DecompressionConfig& config, long b
     r.summary.force_evals += first.force_evals;
     r.summary.iterations += first.iterations;
     r.summary.outer_passes += first.outer_passes;
+    r.summary.coulomb_evals += first.coulomb_evals;
     r.summary.wall_seconds += first.wall_seconds;
   }
   if (passes) {

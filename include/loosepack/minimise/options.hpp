@@ -145,6 +145,9 @@ struct Summary {
   // Frictional relaxations: minimisations at frozen slip limits (frictional.hpp); 0 for a
   // single minimisation.
   long outer_passes = 0;
+  // Frictional passes: evaluations of FIRE on the Coulomb law where the passes stalled
+  // (included in force_evals; minimise/frictional.hpp).
+  long coulomb_evals = 0;
 
   bool converged() const { return termination == Termination::Converged; }
   std::string brief_report() const;
