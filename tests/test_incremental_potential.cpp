@@ -308,3 +308,23 @@ TEMPLATE_TEST_CASE_SIG("translating a packing moves its forces by less than the 
 }
 
 }  // namespace loosepack
+
+namespace loosepack {
+
+TEMPLATE_TEST_CASE_SIG("where the passes stall, FIRE on the Coulomb law continues and the result "
+                       "balances under that law",
+                       "[friction][potential]", ((int D), D), 2, 3) {
+  Packing<D> p = jammed_with_friction<D>(1.0, 3);  // as in the tests above
+  scale_to_packing_fraction(p, packing_fraction(p) - 2e-3);
+  minimise::Options o;
+  o.max_force_evals = 200'000;
+  o.friction_max_passes = 1;  // one pass, then the handover
+  const minimise::Summary s = minimise::relax_frictional(minimise::Method::Cg, p, o);
+  INFO(s.brief_report());
+  CHECK(s.converged());
+  CHECK(s.coulomb_evals > 0);
+  CHECK(s.coulomb_evals < s.force_evals);
+  test::check_frictional_state(p, o);
+}
+
+}  // namespace loosepack
