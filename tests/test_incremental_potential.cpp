@@ -174,9 +174,6 @@ TEMPLATE_TEST_CASE_SIG("the Hessian of the incremental potential is minus the de
   CHECK(worst <= 1e-6 * h.cwiseAbs().maxCoeff());
 }
 
-}  // namespace loosepack
-
-namespace loosepack {
 namespace {
 
 // A random packing relaxed without friction, then given friction mu: it balances with
@@ -253,9 +250,6 @@ TEMPLATE_TEST_CASE_SIG("Newton's residual falls quadratically on a small stickin
   (void)summary;
 }
 
-}  // namespace loosepack
-
-namespace loosepack {
 
 TEMPLATE_TEST_CASE_SIG("an unfinished frictional relaxation reports the state it leaves, and its "
                        "callback counts the evaluations of every pass",
@@ -307,9 +301,6 @@ TEMPLATE_TEST_CASE_SIG("translating a packing moves its forces by less than the 
   }
 }
 
-}  // namespace loosepack
-
-namespace loosepack {
 
 TEMPLATE_TEST_CASE_SIG("where the passes stall, FIRE on the Coulomb law continues and the result "
                        "balances under that law",
