@@ -146,17 +146,19 @@ RunResult run_typed(const Scene& scene, const Packing<D>& packing, const MethodS
   r.method = spec.name;
   r.repeat = repeat;
 
-  Packing<D> relaxed = packing;
-  std::optional<System<D, T>> frictionless;
-  Eigen::VectorXd x = System<D, T>::coordinates_of(packing);
+  std::optional<Packing<D>> relaxed;          // frictional: the state the passes leave
+  std::optional<System<D, T>> frictionless;   // frictionless: the system x moves in
+  Eigen::VectorXd x;
   const auto t0 = Clock::now();
   long newton_from = -1;  // evaluations before the Newton stage of newton
   if constexpr (T::has_springs) {
-    r.summary = relax_frictional_scene<D>(relaxed, spec, r, t0, newton_from);
+    relaxed.emplace(packing);
+    r.summary = relax_frictional_scene<D>(*relaxed, spec, r, t0, newton_from);
     r.force_evals = r.summary.force_evals;
     r.iterations = r.summary.iterations;
   } else if (spec.method == lm::Method::Newton) {
     frictionless.emplace(packing);
+    x = System<D, T>::coordinates_of(packing);
     lm::Summary fs;
     r.summary = fire_then_newton<D>(*frictionless, x, spec.options, &r.trace, t0, &fs);
     r.start_residual = fs.max_residual;
@@ -165,6 +167,7 @@ RunResult run_typed(const Scene& scene, const Packing<D>& packing, const MethodS
     r.iterations = r.summary.iterations;
   } else {
     frictionless.emplace(packing);
+    x = System<D, T>::coordinates_of(packing);
     TraceRecorder rec(r.trace, t0, 0);
     r.summary = lm::minimise(spec.method, *frictionless, x, spec.options, rec.callback());
     r.force_evals = r.summary.force_evals;
@@ -173,7 +176,7 @@ RunResult run_typed(const Scene& scene, const Packing<D>& packing, const MethodS
   r.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   r.trace.push_back({r.wall_seconds, r.force_evals, r.summary.max_residual});
   if (newton_from >= 0) {
-    // Newton steps to 1e-13: the trace points after the FIRE stage's end.
+    // Newton steps to 1e-13: the trace points after the first stage's end.
     long steps = 0;
     for (const auto& p : r.trace) {
       if (p.force_evals <= newton_from) continue;
@@ -186,28 +189,26 @@ RunResult run_typed(const Scene& scene, const Packing<D>& packing, const MethodS
   }
 
   if constexpr (T::has_springs) {
-    System<D, T> committed(relaxed);
-    record_physics(r, measure(committed, System<D, T>::coordinates_of(relaxed), packing_fraction(relaxed)));
+    System<D, T> committed(*relaxed);
+    record_physics(r, measure(committed, System<D, T>::coordinates_of(*relaxed), packing_fraction(*relaxed)));
     return r;
   }
   System<D, T>& system = *frictionless;
   record_physics(r, measure(system, x, packing_fraction(packing)));
+  if (reference.empty()) return r;  // scaling runs: timing only
+  // The minimum this run is in: its end polished by Newton (already polished for newton).
+  Eigen::VectorXd own = x;
+  if (spec.method != lm::Method::Newton) lm::newton<D>(system, own, newton_options());
+  Eigen::VectorXd f;
+  system.evaluate(own, f);
+  const double e_own = system.totals().energy / r.n;
+  r.energy_error = r.energy_per_particle - e_own;
+  r.distance_to_own = rms_distance<D>(x, own);
   {
-    if (reference.empty()) return r;  // scaling runs: timing only
-    // The minimum this run is in: its end polished by Newton (already polished for newton).
-    Eigen::VectorXd own = x;
-    if (spec.method != lm::Method::Newton) lm::newton<D>(system, own, newton_options());
-    Eigen::VectorXd f;
-    system.evaluate(own, f);
-    const double e_own = system.totals().energy / r.n;
-    r.energy_error = r.energy_per_particle - e_own;
-    r.distance_to_own = rms_distance<D>(x, own);
-    {
-      const Eigen::VectorXd ref = Eigen::Map<const Eigen::VectorXd>(
-          reference.data(), static_cast<Eigen::Index>(reference.size()));
-      r.distance_to_reference = rms_distance<D>(own, ref);
-      r.energy_to_reference = e_own - reference_energy;
-    }
+    const Eigen::VectorXd ref = Eigen::Map<const Eigen::VectorXd>(
+        reference.data(), static_cast<Eigen::Index>(reference.size()));
+    r.distance_to_reference = rms_distance<D>(own, ref);
+    r.energy_to_reference = e_own - reference_energy;
   }
   return r;
 }

@@ -27,7 +27,7 @@ constexpr double inner_tol_factor = 0.1;
 // slide far to balance: each pass's frozen limits hold back contacts whose f_n falls as
 // they slide, and the commit fixes what they slipped (3D N = 1024, mu = 1, seed 2, a trial
 // 2e-5 below phi = 0.59655: the start residual grows by 1.6 % a pass from 1.2e-6 under CG,
-// and under Newton; FIRE on the Coulomb law balances it in 5,069 evaluations).
+// and under Newton; FIRE on the Coulomb law alone balances it in 5,069 evaluations).
 constexpr int coulomb_handovers = 3;
 }  // namespace
 
@@ -51,19 +51,21 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
     s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return s;
   };
-  // An ending short of balance reports the committed state under the Coulomb law (the
-  // state the packing holds), not the inner residual on Pi.
-  const auto committed_ending = [&](Termination t) {
-    Frictional committed(packing);
-    Eigen::VectorXd f;
-    const double energy = committed.evaluate(Frictional::coordinates_of(packing), f);
-    const detail::Measure m = detail::measure(committed, energy, f);
+  const auto ending_at = [&](const detail::Measure& m, Termination t) {
     Summary s;
     s.termination = t;
     s.energy = m.energy;
     s.max_force = m.max_force;
     s.max_residual = m.residual();
     return finish(s);
+  };
+  // An ending short of balance reports the committed state under the Coulomb law (the
+  // state the packing holds), not the inner residual on Pi.
+  const auto committed_ending = [&](Termination t) {
+    Frictional committed(packing);
+    Eigen::VectorXd f;
+    const double energy = committed.evaluate(Frictional::coordinates_of(packing), f);
+    return ending_at(detail::measure(committed, energy, f), t);
   };
   for (;;) {
     Frictional system(packing);
@@ -74,18 +76,9 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
     ++evals;
     const double energy = system.evaluate(x, f);
     const detail::Measure start = detail::measure(system, energy, f);
-    Summary at_start;
-    at_start.energy = start.energy;
-    at_start.max_force = start.max_force;
-    at_start.max_residual = start.residual();
-    if (!detail::all_finite(energy, f)) {
-      at_start.termination = Termination::Diverged;
-      return finish(at_start);
-    }
-    if (force_converged(start.max_force, start.force_scale, o, start.force_floor)) {
-      at_start.termination = Termination::Converged;
-      return finish(at_start);
-    }
+    if (!detail::all_finite(energy, f)) return ending_at(start, Termination::Diverged);
+    if (force_converged(start.max_force, start.force_scale, o, start.force_floor))
+      return ending_at(start, Termination::Converged);
     // The references move only where progress is made, so that a slow steady fall counts.
     const bool balancing = start.residual() < progress_factor * best;
     const bool collapsing = start.energy < progress_factor * lowest_energy;
@@ -96,10 +89,7 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
     } else {
       ++without_progress;
     }
-    if (evals >= o.max_force_evals) {
-      at_start.termination = Termination::BudgetExhausted;
-      return finish(at_start);
-    }
+    if (evals >= o.max_force_evals) return ending_at(start, Termination::BudgetExhausted);
     // The callback sees the evaluations of all passes so far.
     const long evals_before = evals;
     const Callback pass_cb = cb ? Callback([&cb, evals_before](const Progress& p) {
@@ -109,10 +99,7 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
     })
                                 : Callback{};
     if (without_progress >= passes_without_progress || passes >= o.friction_max_passes) {
-      if (handovers == coulomb_handovers) {
-        at_start.termination = Termination::Stalled;
-        return finish(at_start);
-      }
+      if (handovers == coulomb_handovers) return ending_at(start, Termination::Stalled);
       ++handovers;
       Frictional coulomb(packing);
       Options fo = o;

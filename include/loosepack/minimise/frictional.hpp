@@ -18,9 +18,12 @@ namespace loosepack::minimise {
 // of them together; the callback's evaluation count is that of all passes so far.
 // Ends Converged when a pass starts balanced (the stopping rule under the Coulomb law).
 // A pass that stalls or whose line search fails is committed and followed by the next;
-// any other inner ending (budget, divergence, callback) ends the loop with it. Stalled
-// after friction_max_passes passes or when the balance at the start of the passes stops
-// improving. The packing holds the state reached, committed, in every case.
+// any other inner ending (budget, divergence, callback) ends the loop with it. After
+// friction_max_passes passes, or where neither the balance nor the energy at the start of
+// the passes improves, FIRE on the Coulomb law continues from the committed state (its
+// evaluations are Summary::coulomb_evals) and the passes start again; Stalled when that
+// has happened coulomb_handovers times. The packing holds the state reached, committed, in
+// every case.
 template <int D>
 Summary relax_frictional(Method method, Packing<D>& packing, const Options& o,
                          const Callback& cb = {});
