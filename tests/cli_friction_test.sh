@@ -22,6 +22,11 @@ check '[ ! -e "$prep/summary.json" ] && grep -q "\"spring\"" "$prep/unconverged_
   "unconverged preparation state missing or without springs"
 check '"$bin" analyse "$prep/unconverged_preparation.json" >/dev/null' "analyse cannot read the unconverged preparation"
 
+# --minimiser fire keeps FIRE on the Coulomb law for the frictional relaxations.
+"$bin" decompress --dim 2 --n 64 --mu 0.5 --seed 3 --minimiser fire --max-evals 10 --out "$work/fire" --quiet 2>/dev/null
+check 'grep -q "\"friction_method\": \"fire\"" "$work/fire/run.json" && grep -q "\"friction_solver\": \"coulomb\"" "$work/fire/run.json"' \
+  "--minimiser fire with friction: $(grep friction "$work/fire/run.json")"
+
 run="$work/run"
 "$bin" decompress --dim 2 --n 64 --mu 0.5 --seed 3 --history reset=3 --out "$run" --quiet
 code=$?
@@ -47,6 +52,8 @@ for key in ("sliding_fraction", "mean_zeta", "mobilised_contacts"):
     assert key in m, key
 assert "2 contacts" in s["rattler_rule"], s["rattler_rule"]
 assert s["history"] == "reset=3"
+# Without --minimiser: FIRE without friction, CG in passes with it.
+assert (s["minimiser"], s["friction_minimiser"], s["friction_solver"]) == ("fire", "cg", "passes"), s
 contacts = j["contacts"]
 assert contacts, "no contacts"
 sliding = 0

@@ -71,7 +71,7 @@ TEMPLATE_TEST_CASE_SIG("a decompression relaxed in outer passes of CG on the inc
                        "[friction][protocol][potential]", ((int D), D), 2, 3) {
   auto config = small_config<D>(0.5, 3);
   config.friction_solver = "passes";
-  config.method = minimise::Method::Cg;
+  config.friction_method = minimise::Method::Cg;
   std::string why;
   REQUIRE(config.is_valid(&why));
   auto progress = prepare_decompression<D>(config);
@@ -96,7 +96,7 @@ TEST_CASE("CG, L-BFGS and Newton with friction need the passes solver", "[fricti
   auto config = small_config<3>(0.5, 3);
   std::string why;
   for (auto m : {minimise::Method::Cg, minimise::Method::Lbfgs, minimise::Method::Newton}) {
-    config.method = m;
+    config.friction_method = m;
     config.friction_solver = "coulomb";
     CHECK_FALSE(config.is_valid(&why));
     CHECK(why.find("incremental potential") != std::string::npos);
@@ -110,6 +110,7 @@ TEST_CASE("CG, L-BFGS and Newton with friction need the passes solver", "[fricti
 TEST_CASE("with a commit interval, relaxations commit their springs in rounds and every "
           "accepted state still balances and obeys Coulomb", "[friction][protocol]") {
   auto config = small_config<2>(0.5, 3);
+  test::use_coulomb_fire(config);
   config.prep = "frictional";
   config.commit_interval = 300;  // short, so that most relaxations commit
   auto [progress, prep_last] = prepare_and_report<2>(config);
@@ -217,6 +218,7 @@ TEST_CASE("a step grows at most twofold over the one accepted and a failed one i
   int after_accepted = 0, after_failed = 0;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     auto config = small_config<2>(1.0, seed);
+    test::use_coulomb_fire(config);
     // A short stall window makes trials fail far from the collapse too, where the step
     // proposed from the pressure is large.
     config.minimiser.stall_window = 1000;
@@ -256,6 +258,7 @@ TEST_CASE("the frictional preparation relaxes its last state with several trial 
   // intermediate relaxations keep their own budget (prep_max_evals) throughout.
   // (2D, mu = 0.01, seed 1: about 3e4 evaluations at phi_init against 2e2 for the start.)
   auto config = small_config<2>(0.01, 1);
+  test::use_coulomb_fire(config);
   config.prep = "frictional";
   long needed = 0, start = -1;  // evaluations of the last step and of the relaxed start
   const CompressionCallback last_step = [&](const PackingMeasures&, const minimise::Summary& s, long total) {
@@ -297,6 +300,7 @@ namespace loosepack {
 TEST_CASE("where FIRE stalls in the last relaxation of the frictional preparation, damped dynamics "
           "converges it", "[friction][protocol]") {
   auto config = small_config<2>(0.01, 1);
+  test::use_coulomb_fire(config);
   config.prep = "frictional";
   // FIRE stalls at its second uphill step in a row: an early stall, forced.
   config.minimiser.fire_n_negative_max = 1;
@@ -315,6 +319,7 @@ TEST_CASE("where FIRE stalls in the last relaxation of the frictional preparatio
 TEST_CASE("a preparation whose last relaxation converges with FIRE does not use damped dynamics",
           "[friction][protocol]") {
   auto config = small_config<2>(0.01, 1);
+  test::use_coulomb_fire(config);
   config.prep = "frictional";
   int at_phi_init = 0;
   const auto progress = prepare_decompression<2>(config, [&](const PackingMeasures& m, const minimise::Summary& s, long) {
@@ -329,6 +334,7 @@ TEST_CASE("a preparation whose last relaxation converges with FIRE does not use 
 TEST_CASE("where damped dynamics stalls too, the preparation commits its springs and relaxes again",
           "[friction][protocol]") {
   auto config = small_config<2>(0.01, 1);
+  test::use_coulomb_fire(config);
   config.prep = "frictional";
   // Both methods stall early, forced: FIRE at its second uphill step in a row, either
   // after 20 iterations without a new best residual.
@@ -361,6 +367,7 @@ TEST_CASE("2D N = 1024, mu = 0.01, seed 1: the preparation balances with the sta
   // box) the dilute start of the compression balances sooner, the path differs, and FIRE
   // converges after one commit. The remedies themselves are forced in the test above.
   auto config = test::frictional_config(2, 1024, 0.01, 1);
+  test::use_coulomb_fire(config);
   config.prep = "frictional";
   config.commit_interval = 0;  // the stall remedies alone
   const auto [progress, last] = prepare_and_report<2>(config);
@@ -379,6 +386,7 @@ TEST_CASE("2D N = 1024, mu = 0.001, seed 1: FIRE and damped dynamics stall in th
   // the commit this preparation fails: a chain of six particles keeps the residual at
   // 1.2e-5, with FIRE alone too (4e6 evaluations).
   auto config = test::frictional_config(2, 1024, 0.001, 1);
+  test::use_coulomb_fire(config);
   config.prep = "frictional";
   config.commit_interval = 0;  // so that every commit follows a stall of both methods
   const auto [progress, last] = prepare_and_report<2>(config);
@@ -402,6 +410,31 @@ TEST_CASE("commit_interval is saved with the config; configs written before it r
   CHECK(config_from_json(j).commit_interval == 0);
   j["commit_interval"] = -1;
   CHECK_THROWS_WITH(config_from_json(j), Catch::Contains("commit interval must be >= 0, got -1"));
+}
+
+TEST_CASE("the frictional solver is saved with the config; configs written before it read as "
+          "their method on the Coulomb law", "[friction][protocol][io]") {
+  DecompressionConfig config;
+  config.mu = 0.5;
+  config.friction_method = minimise::Method::Newton;
+  auto j = config_to_json(config);
+  CHECK(config_from_json(j).friction_method == minimise::Method::Newton);
+  CHECK(config_from_json(j).friction_solver == "passes");
+  // Written before either existed: one method for every relaxation, on the Coulomb law.
+  j.erase("friction_method");
+  j.erase("friction_solver");
+  j["method"] = "fire";
+  const auto old = config_from_json(j);
+  CHECK(old.friction_method == minimise::Method::Fire);
+  CHECK(old.friction_solver == "coulomb");
+  // Written with friction_solver but before friction_method: one method, in passes.
+  j["method"] = "cg";
+  j["friction_solver"] = "passes";
+  CHECK(config_from_json(j).friction_method == minimise::Method::Cg);
+  j["method"] = "fire";
+  j["friction_solver"] = "coulomb";
+  j["friction_method"] = "cg";
+  CHECK_THROWS_WITH(config_from_json(j), Catch::Contains("needs an energy"));
 }
 
 }  // namespace loosepack

@@ -36,6 +36,13 @@ inline DecompressionConfig frictional_config(int dim, int n, double mu, std::uin
   return c;
 }
 
+// FIRE on the Coulomb-law force for the frictional relaxations: the solver whose stalls the
+// protocol's remedies (damped dynamics, spring commits, retries at half the step) serve.
+inline void use_coulomb_fire(DecompressionConfig& c) {
+  c.friction_method = minimise::Method::Fire;
+  c.friction_solver = "coulomb";
+}
+
 // Force and torque balance of every non-rattler to the stopping rule of o (with the
 // system's round-off floor), and the Coulomb bound of every contact, at a committed
 // frictional state, under the Coulomb law.

@@ -119,6 +119,8 @@ nlohmann::json summary_json(const DecompressionConfig& c, const DecompressionRes
       {"prep", c.prep},
       {"history", c.history},
       {"minimiser", minimise::to_string(c.method)},
+      {"friction_minimiser", c.mu > 0.0 ? nlohmann::json(minimise::to_string(c.friction_method)) : nlohmann::json()},
+      {"friction_solver", c.mu > 0.0 ? nlohmann::json(c.friction_solver) : nlohmann::json()},
       {"phi_c", r.fit.phi_c},
       {"phi_c_err", r.fit.phi_c_err},
       {"z_c", r.fit.z_c},
@@ -314,7 +316,9 @@ Command add_decompress(CLI::App& app) {
   sub->add_option("--phi-init", c.phi_init, "Packing fraction of the over-compressed start (default 0.65 in 3D, 0.86 in 2D)");
   sub->add_option("--prep", c.prep, "Preparation: frictionless or frictional")->capture_default_str();
   sub->add_option("--history", c.history, "Contact history: static, reset=K or none")->capture_default_str();
-  sub->add_option("--minimiser", args->minimiser, "Minimiser: fire, cg, lbfgs or newton")->capture_default_str();
+  sub->add_option("--minimiser", args->minimiser,
+                  "Minimiser of every relaxation: fire, cg, lbfgs or newton (default: fire without "
+                  "friction, cg in passes with it)");
   sub->add_option("--kt-ratio", c.kt_ratio, "Tangential over normal stiffness k_t / k_n")->capture_default_str();
   sub->add_option("--tol", c.minimiser.tol, "Max force relative to the mean normal force at convergence")->capture_default_str();
   sub->add_option("--max-evals", c.minimiser.max_force_evals,
@@ -329,10 +333,9 @@ Command add_decompress(CLI::App& app) {
                               "and go on from there (default {}; 0: only at the end of each strain step)",
                               frictional_commit_interval));
   sub->add_option("--friction-solver", c.friction_solver,
-                  "With friction: coulomb (the minimiser on the Coulomb-law force; fire only) or "
-                  "passes (outer passes of the minimiser on the incremental potential of frozen "
-                  "slip limits; default for cg, lbfgs and newton)")
-      ->capture_default_str();
+                  "With friction: passes (outer passes of the minimiser on the incremental "
+                  "potential of frozen slip limits; the default except for --minimiser fire) or "
+                  "coulomb (the minimiser on the Coulomb-law force; fire only)");
   sub->add_option("--max-step", c.max_step, "Largest decompression step in phi")->capture_default_str();
   sub->add_option("--prep-step", c.prep_step,
                   "Step in phi of the frictional preparation's compression")->capture_default_str();
@@ -387,15 +390,18 @@ Command add_decompress(CLI::App& app) {
       if (!method || (*method != Method::Fire && *method != Method::Cg && *method != Method::Lbfgs &&
                       *method != Method::Newton))
         throw InputError(fmt::format("--minimiser must be fire, cg, lbfgs or newton, got '{}'", a.minimiser));
-      config.method = *method;
+      // Without --minimiser: FIRE on frictionless relaxations, CG in passes on frictional ones.
+      if (sub->count("--minimiser") > 0) config.method = config.friction_method = *method;
       if (sub->count("--phi-init") == 0) config.phi_init = default_phi_init(config.dim);
       if (config.mu > 0.0) {
         if (sub->count("--resolution") == 0) config.resolution = frictional_resolution;
         if (sub->count("--max-evals") == 0) config.minimiser.max_force_evals = frictional_max_force_evals;
         if (sub->count("--stall-window") == 0) config.minimiser.stall_window = frictional_stall_window;
         if (sub->count("--commit-interval") == 0) config.commit_interval = frictional_commit_interval;
-        if (sub->count("--friction-solver") == 0 && config.method != Method::Fire)
-          config.friction_solver = "passes";
+        if (sub->count("--friction-solver") == 0)
+          config.friction_solver = config.friction_method == Method::Fire ? "coulomb" : "passes";
+        else if (config.friction_solver == "coulomb" && sub->count("--minimiser") == 0)
+          config.friction_method = Method::Fire;
       }
       std::string why;
       if (!config.is_valid(&why)) throw InputError(why);

@@ -23,7 +23,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Options, tol, abs_tol, max_force_evals, stall
                                    lbfgs_max_restarts)
 }  // namespace minimise
 
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DecompressionConfig, dim, n, mu, seed, phi_init, method, kt_ratio, prep,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DecompressionConfig, dim, n, mu, seed, phi_init, method, friction_method, kt_ratio, prep,
                                    prep_range, prep_step, prep_max_evals, commit_interval, history, friction_solver,
                                    resolution, first_step, max_step, step_fraction, unjammed_energy,
                                    fit_pressure_max, max_trials, minimiser)
@@ -93,6 +93,12 @@ DecompressionConfig config_from_json(const nlohmann::json& j, const std::string&
   if (j.is_object() && !j.contains("friction_solver")) {
     json with = j;
     with["friction_solver"] = "coulomb";
+    return config_from_json(with, source);
+  }
+  // Runs started before friction_method existed relaxed every state with one method.
+  if (j.is_object() && !j.contains("friction_method") && j.contains("method")) {
+    json with = j;
+    with["friction_method"] = j["method"];
     return config_from_json(with, source);
   }
   const auto config = read_checked<DecompressionConfig>(j, DecompressionConfig{}, name);

@@ -30,11 +30,11 @@ bool DecompressionConfig::is_valid(std::string* why) const {
     return fail(fmt::format("prep must be frictionless or frictional, got '{}'", prep));
   if (friction_solver != "coulomb" && friction_solver != "passes")
     return fail(fmt::format("friction solver must be coulomb or passes, got '{}'", friction_solver));
-  if (mu > 0.0 && friction_solver == "coulomb" && method != minimise::Method::Fire &&
-      method != minimise::Method::Damped && method != minimise::Method::Fire2006)
+  if (mu > 0.0 && friction_solver == "coulomb" && friction_method != minimise::Method::Fire &&
+      friction_method != minimise::Method::Damped && friction_method != minimise::Method::Fire2006)
     return fail(fmt::format("minimiser {} needs an energy: with friction it runs on the incremental "
                             "potential, friction solver passes",
-                            minimise::to_string(method)));
+                            minimise::to_string(friction_method)));
   if (history != "static" && history != "none" && history.rfind("reset=", 0) != 0)
     return fail(fmt::format("history must be static, reset=K or none, got '{}'", history));
   if (history.rfind("reset=", 0) == 0) {
@@ -122,10 +122,11 @@ Relaxation<D> relax_once(Packing<D> p, const DecompressionConfig& config, long b
     }
     return minimise::minimise(method, *system, x, o, stop_when_unjammed);
   };
+  const minimise::Method method = T::has_springs ? config.friction_method : config.method;
   Relaxation<D> r;
-  r.summary = run(config.method, options);
+  r.summary = run(method, options);
   const long budget_left = budget - r.summary.force_evals;
-  if (damped_on_stall && config.method != minimise::Method::Damped && budget_left > 0 &&
+  if (damped_on_stall && method != minimise::Method::Damped && budget_left > 0 &&
       stalled(r.summary)) {
     minimise::Options rest = options;
     rest.max_force_evals = budget_left;

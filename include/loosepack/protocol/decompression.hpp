@@ -41,7 +41,10 @@ struct DecompressionConfig {
   double mu = 0.0;
   std::uint64_t seed = 1;
   double phi_init = 0.65;
-  minimise::Method method = minimise::Method::Fire;
+  minimise::Method method = minimise::Method::Fire;  // frictionless relaxations
+  // Frictional relaxations (the spring model): CG in passes converges where FIRE on the
+  // Coulomb law cycles near the frictional jamming point (README, "Friction").
+  minimise::Method friction_method = minimise::Method::Cg;
   double kt_ratio = 1.0;
   std::string prep = "frictionless";  // friction during the compression: frictionless, frictional
   // The frictional compression starts prep_range below phi_init, in steps of prep_step.
@@ -52,10 +55,10 @@ struct DecompressionConfig {
   // strain step of zero) and goes on from there within its budget; 0: never.
   long commit_interval = 0;
   std::string history = "static";     // contact history: static, reset=K, none
-  // How a frictional relaxation runs: "coulomb", the minimiser on the Coulomb-law force
-  // (FIRE or damped dynamics: it has no potential); "passes", outer passes of any
-  // minimiser on the incremental potential of frozen slip limits (minimise/frictional.hpp).
-  std::string friction_solver = "coulomb";
+  // How a frictional relaxation runs: "passes", outer passes of friction_method on the
+  // incremental potential of frozen slip limits (minimise/frictional.hpp); "coulomb",
+  // friction_method on the Coulomb-law force (FIRE or damped dynamics: it has no potential).
+  std::string friction_solver = "passes";
   double resolution = 1e-6;       // smallest decompression step in phi
   double first_step = 1e-3;       // first decompression step
   double max_step = 5e-3;         // largest decompression step
