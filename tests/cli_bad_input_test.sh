@@ -100,6 +100,9 @@ c minimise-minimiser   'minimiser.*simplex'           minimise "$in/pair.json" -
 c minimise-out-proc    '--out /proc/o.json'           minimise "$in/pair.json" --out /proc/o.json
 c minimise-report-proc '--report /proc/r.json'        minimise "$in/pair.json" --out "$out/o.json" --report /proc/r.json
 c minimise-out-folder  'is a folder'                  minimise "$in/pair.json" --out "$out"
+c minimise-phi-high    'phi must lie in .0, 1., got 1.5' minimise "$in/pair.json" --out "$out/o.json" --phi 1.5
+c minimise-phi-nan     'phi must lie in .0, 1., got nan' minimise "$in/pair.json" --out "$out/o.json" --phi nan
+c minimise-unjam-neg   'unjammed-energy must be >= 0'   minimise "$in/pair.json" --out "$out/o.json" --unjammed-energy -1
 c analyse-json-nowhere "--json $work/nowhere/a.json"  analyse "$in/pair.json" --json "$work/nowhere/a.json"
 c analyse-zero-tol     'zero-tol'                     analyse "$in/pair.json" --zero-tol -1
 c export-xyz-proc      '--xyz /proc/o.xyz'            export "$in/pair.json" --xyz /proc/o.xyz

@@ -71,6 +71,15 @@ PY
 "$bin" minimise "$run/jammed.json" --out "$work/re.json" --report "$work/re_report.json" --quiet
 check '[ $? -eq 0 ] && grep -q "\"converged\": true" "$work/re_report.json"' "minimise of a frictional state"
 
+# The run's last step from its last jammed state: to the phi of its unjammed trial it
+# unjams again; compressed instead, it stays jammed at a higher pressure.
+read -r phi_u p_last < <(python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); print(s["unjamming_bracket"]["phi_unjammed"], s["last_jammed"]["pressure"])' "$run/summary.json")
+"$bin" minimise "$run/jammed.json" --phi "$phi_u" --unjammed-energy 1e-16 --minimiser cg --out "$work/u.json" --report "$work/u_report.json" --quiet
+check '[ $? -eq 0 ] && grep -q "\"unjammed\": true" "$work/u_report.json"' "the unjammed trial, repeated, did not unjam: $(cat "$work/u_report.json")"
+"$bin" minimise "$run/jammed.json" --phi 0.86 --unjammed-energy 1e-16 --minimiser cg --out "$work/c.json" --report "$work/c_report.json" --quiet
+check '[ $? -eq 0 ] && python3 -c "import json,sys; r=json.load(open(sys.argv[1])); sys.exit(not (r[\"converged\"] and not r[\"unjammed\"] and abs(r[\"phi\"]-0.86)<1e-12 and r[\"pressure\"]>$p_last))" "$work/c_report.json"' \
+  "compressed to 0.86: $(cat "$work/c_report.json")"
+
 # Kill a frictional run mid-way, resume it, compare with the uninterrupted run.
 full="$work/full"
 "$bin" decompress --dim 2 --n 64 --mu 0.5 --seed 4 --out "$full" --quiet

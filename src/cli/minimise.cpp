@@ -1,4 +1,5 @@
 // loosepack minimise: relax a state at fixed box and report how the minimiser did.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -7,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "loosepack/analysis/measure.hpp"
 #include "loosepack/core/errors.hpp"
 #include "loosepack/core/memory_limit.hpp"
 #include "loosepack/energy/system.hpp"
@@ -27,6 +29,8 @@ struct MinimiseArgs {
   std::string minimiser = "fire";
   std::string friction_solver = "auto";
   minimise::Options options;
+  double phi = 0.0;             // > 0: the state rescaled to this packing fraction first
+  double unjammed_energy = 0.0; // > 0: stop once the energy per particle falls below it
   bool quiet = false;
 };
 
@@ -35,16 +39,19 @@ struct MinimiseArgs {
 // passes it is relaxed in the outer passes of minimise/frictional.hpp.
 template <int D, class T>
 minimise::Summary relax(Packing<D>& p, minimise::Method method, const minimise::Options& options,
-                        bool passes) {
+                        bool passes, const minimise::Callback& cb, PackingMeasures& measures) {
+  minimise::Summary summary;
   if (T::has_springs && passes) {
-    return minimise::relax_frictional(method, p, options);
+    summary = minimise::relax_frictional(method, p, options, cb);
   } else {
     System<D, T> system(p);
     Eigen::VectorXd x = System<D, T>::coordinates_of(p);
-    const auto summary = minimise::minimise(method, system, x, options);
+    summary = minimise::minimise(method, system, x, options, cb);
     system.store_state(x, p);
-    return summary;
   }
+  System<D, T> relaxed(p);
+  measures = measure(relaxed, System<D, T>::coordinates_of(p), packing_fraction(p));
+  return summary;
 }
 
 template <int D>
@@ -61,8 +68,19 @@ int run(const MinimiseArgs& a, const nlohmann::json& state, minimise::Method met
     throw InputError(fmt::format("--minimiser {} needs an energy: with friction it runs on the "
                                  "incremental potential (--friction-solver passes)",
                                  a.minimiser));
-  const auto summary = p.frictional() ? relax<D, SpringTangential>(p, method, a.options, passes)
-                                      : relax<D, NoTangential>(p, method, a.options, false);
+  // A strain step, as the decompression takes one: affine, springs as committed.
+  if (a.phi > 0.0) scale_to_packing_fraction(p, a.phi);
+  const double threshold = a.unjammed_energy * p.size();
+  minimise::Callback stop_when_unjammed;
+  if (a.unjammed_energy > 0.0)
+    stop_when_unjammed = [threshold](const minimise::Progress& progress) { return progress.energy >= threshold; };
+  PackingMeasures m;
+  const auto summary = p.frictional()
+                           ? relax<D, SpringTangential>(p, method, a.options, passes, stop_when_unjammed, m)
+                           : relax<D, NoTangential>(p, method, a.options, false, stop_when_unjammed, m);
+  const bool unjammed = a.unjammed_energy > 0.0 &&
+                        (summary.termination == minimise::Termination::StoppedByCallback ||
+                         m.energy_per_particle < a.unjammed_energy);
   write_packing_state(a.output, p);
   if (!a.report.empty()) {
     const nlohmann::json report = {{"termination", minimise::to_string(summary.termination)},
@@ -76,11 +94,20 @@ int run(const MinimiseArgs& a, const nlohmann::json& state, minimise::Method met
                                    {"max_residual", summary.max_residual},
                                    {"max_force", summary.max_force},
                                    {"energy", summary.energy},
+                                   {"unjammed", unjammed},
+                                   {"phi", m.phi},
+                                   {"pressure", m.pressure},
+                                   {"z", m.z},
+                                   {"sliding_fraction", m.sliding_fraction},
                                    {"tol", a.options.tol},
                                    {"abs_tol", a.options.abs_tol}};
     write_file_atomically(a.report, report.dump(2) + "\n");
   }
   if (!a.quiet) fmt::print(stderr, "{}\n", summary.brief_report());
+  if (unjammed) {
+    if (!a.quiet) fmt::print(stderr, "unjammed: the energy per particle fell below {:g}\n", a.unjammed_energy);
+    return 0;
+  }
   if (!summary.converged()) {
     fmt::print(stderr, "loosepack: run failed: the minimisation did not converge ({}); the state "
                "reached is in {}\n", minimise::to_string(summary.termination), a.output);
@@ -106,6 +133,12 @@ Command add_minimise(CLI::App& app) {
   sub->add_option("--tol", args->options.tol, "Max force relative to the mean normal force")->capture_default_str();
   sub->add_option("--abs-tol", args->options.abs_tol, "Absolute floor of the max force")->capture_default_str();
   sub->add_option("--max-evals", args->options.max_force_evals, "Force evaluations allowed")->capture_default_str();
+  sub->add_option("--phi", args->phi,
+                  "First rescale the state affinely to this packing fraction (a strain step: "
+                  "springs as committed)");
+  sub->add_option("--unjammed-energy", args->unjammed_energy,
+                  "Stop once the energy per particle falls below this (k_n d^2): the state "
+                  "unjams; reported as unjammed, exit 0");
   sub->add_option("--report", args->report, "Write the minimiser's summary as JSON here");
   sub->add_flag("--quiet", args->quiet, "Print nothing on success");
   auto run_it = [args]() -> int {
@@ -114,6 +147,10 @@ Command add_minimise(CLI::App& app) {
       throw InputError(fmt::format("--minimiser must be fire, cg, lbfgs, damped, fire2006 or newton, got '{}'", args->minimiser));
     std::string why;
     if (!args->options.is_valid(&why)) throw InputError(why);
+    if (args->phi != 0.0 && !(args->phi > 0.0 && args->phi < 1.0))
+      throw InputError(fmt::format("--phi must lie in (0, 1), got {}", args->phi));
+    if (!(std::isfinite(args->unjammed_energy) && args->unjammed_energy >= 0.0))
+      throw InputError(fmt::format("--unjammed-energy must be >= 0, got {}", args->unjammed_energy));
     // Outputs are checked before the work, so a bad path never leaves half the outputs.
     ensure_writable_file(args->output, "--out");
     if (!args->report.empty()) ensure_writable_file(args->report, "--report");
