@@ -224,4 +224,18 @@ TEST_CASE("the bench plan follows the filters and refuses unknown names", "[benc
   bad.quick = false;
   bad.scenes = {"f2d_mu0.5"};  // a probe, but not on this scene
   CHECK_THAT(message(bad), Catch::Contains("--scene f2d_mu0.5: no run"));
+  // FIRE on the Coulomb law: a probe of the frictional scenes of the full suite only.
+  lb::PlanConfig coulomb = c;
+  coulomb.quick = false;
+  coulomb.scenes = {"f2d_mu0.5"};
+  coulomb.methods = {"fire_coulomb"};
+  const lb::Plan probes = lb::make_plan(coulomb);
+  REQUIRE(probes.runs.size() == 2);
+  CHECK(probes.runs[0].method.coulomb);
+  CHECK(probes.runs[0].method.options.max_force_evals == 300'000);
+  coulomb.scenes = {"s3d_065"};
+  CHECK_THAT(message(coulomb), Catch::Contains("--scene s3d_065: no run"));
+  coulomb.quick = true;
+  coulomb.scenes = {"f2d_mu0.5"};
+  CHECK_THAT(message(coulomb), Catch::Contains("unknown method 'fire_coulomb'"));
 }

@@ -88,6 +88,22 @@ TEST_CASE("every method relaxes a frictional scene in outer passes, newton from 
   }
 }
 
+TEST_CASE("fire_coulomb relaxes a frictional scene on the Coulomb-law force, without passes", "[bench]") {
+  lb::Scene scene = lb::random_scene(2, 32, 0.9, 3);
+  std::get<loosepack::Packing<2>>(scene.packing).mu = 0.5;
+  const auto probes = lb::frictional_probe_methods(200'000);
+  REQUIRE(probes.size() == 1);
+  REQUIRE(probes[0].coulomb);
+  const lb::RunResult r = lb::run_method(scene, probes[0], 0, {}, 0.0);
+  INFO(r.summary.brief_report());
+  CHECK(r.method == "fire_coulomb");
+  CHECK(r.summary.method == lm::Method::Fire);
+  CHECK(r.summary.outer_passes == 0);
+  CHECK(r.summary.converged());
+  CHECK(r.contacts > 0);
+  CHECK(r.force_evals == r.summary.force_evals);
+}
+
 TEST_CASE("the suite's CSV has one row per run and per scene and method", "[bench]") {
   const lb::Scene scene = lb::random_scene(3, 64, 0.7, 2);
   lb::SuiteResult result;

@@ -37,7 +37,8 @@ void check_names(const char* flag, const char* what, const std::vector<std::stri
 
 // The combinations that have no run, so that a filter naming only those is not silent.
 constexpr const char* gaps =
-    "the failure probes run on s3d_065 and s2d_086 only, the scaling scenes have no fire2006 "
+    "the failure probes run on s3d_065 and s2d_086 only, fire_coulomb on the frictional scenes "
+    "only, the scaling scenes have no fire2006 "
     "and no newton above N = 16384";
 
 }  // namespace
@@ -53,6 +54,8 @@ std::vector<std::string> plan_method_names(bool quick) {
   for (const auto& m : suite_methods(0)) names.push_back(m.name);
   if (!quick)
     for (const auto& m : probe_methods(0)) names.push_back(m.name);
+  if (!quick)
+    for (const auto& m : frictional_probe_methods(0)) names.push_back(m.name);
   return names;
 }
 
@@ -77,6 +80,8 @@ Plan make_plan(const PlanConfig& c) {
     // not in the quick suite (each costs several seconds).
     if (!c.quick && (scene.name == "s3d_065" || scene.name == "s2d_086"))
       for (auto& p : probe_methods(budget_for(scene, c.quick))) methods.push_back(p);
+    if (!c.quick && scene.group == "frictional")
+      for (auto& p : frictional_probe_methods(budget_for(scene, c.quick))) methods.push_back(p);
     add("suite", std::move(scene), methods);
   }
   for (Scene& scene : scaling_scenes(c.quick, c.scenes)) {

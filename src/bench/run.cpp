@@ -109,6 +109,14 @@ void record_physics(RunResult& r, const PackingMeasures& m) {
 template <int D>
 lm::Summary relax_frictional_scene(Packing<D>& packing, const MethodSpec& spec, RunResult& r,
                                    Clock::time_point t0, long& newton_from) {
+  if (spec.coulomb) {
+    System<D, SpringTangential> system(packing);
+    Eigen::VectorXd x = System<D, SpringTangential>::coordinates_of(packing);
+    TraceRecorder rec(r.trace, t0, 0);
+    const lm::Summary s = lm::minimise(spec.method, system, x, spec.options, rec.callback());
+    system.store_state(x, packing);
+    return s;
+  }
   if (spec.method != lm::Method::Newton) {
     TraceRecorder rec(r.trace, t0, 0);
     return lm::relax_frictional(spec.method, packing, spec.options, rec.callback());
@@ -268,6 +276,12 @@ std::vector<MethodSpec> probe_methods(long budget) {
   return {{"fire_dt0.5", lm::Method::Fire, o},
           {"fire2006_dt0.5", lm::Method::Fire2006, o},
           {"fire_dt0.5_nocap", lm::Method::Fire, uncapped}};
+}
+
+std::vector<MethodSpec> frictional_probe_methods(long budget) {
+  lm::Options o;
+  o.max_force_evals = budget;
+  return {{"fire_coulomb", lm::Method::Fire, o, true}};
 }
 
 }  // namespace loosepack::bench

@@ -33,8 +33,8 @@ struct Plan {
 };
 
 // Every suite scene by every suite method (the failure probes on s3d_065 and s2d_086 of the
-// full suite), repeated; newton on a frictional scene once (it is reported as not
-// applicable); the scaling scenes by every method but fire2006 (and newton up to N = 16384).
+// full suite, and fire_coulomb on its frictional scenes), repeated; the scaling scenes by
+// every method but fire2006 (and newton up to N = 16384).
 // Throws InputError for a filter name that is not a scene or method of this suite (the
 // message lists the valid names) or that selects no run with the other filter.
 Plan make_plan(const PlanConfig& config);

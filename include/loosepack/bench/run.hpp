@@ -24,6 +24,8 @@ struct MethodSpec {
   std::string name;  // fire, fire2006, cg, lbfgs, newton, or a probe such as fire_dt0.5
   minimise::Method method = minimise::Method::Fire;
   minimise::Options options;
+  // Frictional scenes: the method on the Coulomb-law force itself, without passes.
+  bool coulomb = false;
 };
 
 // Polisher settings, shared by the newton method and the references.
@@ -73,5 +75,7 @@ std::vector<double> reference_minimum(const Scene& scene, double* energy_per_par
 std::vector<MethodSpec> suite_methods(long budget);
 // Probes for the failure map: FIRE with too large a time step.
 std::vector<MethodSpec> probe_methods(long budget);
+// Probes of the frictional scenes: FIRE on the Coulomb-law force, without passes.
+std::vector<MethodSpec> frictional_probe_methods(long budget);
 
 }  // namespace loosepack::bench
