@@ -1,9 +1,12 @@
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <iterator>
 #include <set>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "loosepack/core/errors.hpp"
 #include "loosepack/sweep/aggregate.hpp"
@@ -92,6 +95,7 @@ TEST_CASE("runs are grouped by setting over seeds, with the last jammed state be
     r.z_last = 4.0 + 0.1 * seed;
     r.isostatic = seed == 2;
     if (seed != 3) r.only_local_floppy = seed == 1;  // seed 3: a summary without the count
+    r.fit_in_window = seed != 2;
     runs.push_back(r);
   }
   runs.push_back(runs.front());
@@ -104,12 +108,38 @@ TEST_CASE("runs are grouped by setting over seeds, with the last jammed state be
   CHECK(g.isostatic == 1);
   CHECK(g.local_floppy_known == 2);
   CHECK(g.only_local_floppy == 1);
+  CHECK(g.fit_in_window == 2);
   CHECK(g.phi_c.mean == Approx(0.562));
   CHECK(g.phi_last.mean == Approx(0.574));
   CHECK(g.phi_last.sem == Approx(0.002 / std::sqrt(3.0)));
   CHECK(g.pressure_last.mean == Approx(2e-3));
   CHECK(g.z_last.mean == Approx(4.2));
   CHECK(g.z_last.sem == Approx(0.1 / std::sqrt(3.0)));
+}
+
+TEST_CASE("a run's fit is in its window when its states reach the run's fit pressure", "[sweep]") {
+  const auto root = std::filesystem::temp_directory_path() / "loosepack_test_fit_window";
+  std::filesystem::remove_all(root);
+  const auto write_run = [&](const std::string& name, double fit_pressure_max, double window) {
+    const auto dir = root / name;
+    std::filesystem::create_directories(dir);
+    nlohmann::json s = {{"dim", 3}, {"n", 64}, {"mu", 1.0}, {"seed", 1}, {"prep", "frictional"},
+                        {"history", "static"}, {"phi_c", 0.56}, {"z_c", 4.0}, {"converged", true},
+                        {"fit", {{"pressure_max", fit_pressure_max}}},
+                        {"last_jammed", {{"sliding_fraction", 0.1}, {"phi", 0.57}, {"pressure", 1e-5}, {"z", 4.1}}}};
+    std::ofstream(dir / "summary.json") << s.dump();
+    std::ofstream(dir / "trace.csv") << "phi,pressure,z\n0.57,1e-5,4.1\n";
+    if (window > 0) std::ofstream(dir / "run.json") << nlohmann::json{{"fit_pressure_max", window}}.dump();
+  };
+  write_run("a", 8e-5, 0.0);   // the default window, 1e-4
+  write_run("b", 3e-4, 0.0);   // fell back to states above it
+  write_run("c", 3e-4, 1e-3);  // a run with a wider window
+  const auto runs = read_runs({root}, nullptr);
+  REQUIRE(runs.size() == 3);
+  CHECK(runs[0].fit_in_window);
+  CHECK_FALSE(runs[1].fit_in_window);
+  CHECK(runs[2].fit_in_window);
+  std::filesystem::remove_all(root);
 }
 
 namespace {

@@ -15,6 +15,7 @@
 
 #include "loosepack/core/errors.hpp"
 #include "loosepack/io/atomic_file.hpp"
+#include "loosepack/protocol/decompression.hpp"
 #include "loosepack/protocol/jamming_point.hpp"
 
 namespace loosepack::sweep {
@@ -95,6 +96,13 @@ RunRecord read_run(const fs::path& folder) {
     if (s.contains("rigidity") && s["rigidity"].contains("local_floppy_modes"))
       r.only_local_floppy = s["rigidity"].at("floppy_modes").get<long>() ==
                             s["rigidity"].at("local_floppy_modes").get<long>();
+    double window = DecompressionConfig{}.fit_pressure_max;  // for runs without run.json
+    if (fs::exists(folder / "run.json")) {
+      std::ifstream config(folder / "run.json");
+      window = nlohmann::json::parse(config).value("fit_pressure_max", window);
+    }
+    r.fit_in_window = s.contains("fit") && s["fit"].value("pressure_max", 0.0) > 0.0 &&
+                      s["fit"].value("pressure_max", 0.0) <= window;
     r.force_evaluations = s.value("force_evaluations", 0L);
     r.wall_seconds = s.value("wall_seconds", 0.0);
     if (s.contains("loosepack") && s["loosepack"].is_object())
@@ -182,6 +190,7 @@ std::vector<GroupStats> group_stats(const std::vector<RunRecord>& runs) {
       ++g.runs;
       g.converged += r->converged ? 1 : 0;
       g.isostatic += r->isostatic ? 1 : 0;
+      g.fit_in_window += r->fit_in_window ? 1 : 0;
       if (r->only_local_floppy) {
         ++g.local_floppy_known;
         g.only_local_floppy += *r->only_local_floppy ? 1 : 0;
@@ -319,25 +328,25 @@ std::string write_aggregate(const std::vector<RunRecord>& runs, const PowerLawRa
 
   std::string csv =
       "dim,n,prep,history,mu,runs,converged,isostatic_share,only_local_floppy,local_floppy_known,"
-      "phi_c,phi_c_sem,z_c,z_c_sem,"
+      "fit_in_window,phi_c,phi_c_sem,z_c,z_c_sem,"
       "sliding_fraction,sliding_fraction_sem,mean_zeta,mean_zeta_sem,phi_last,phi_last_sem,"
       "pressure_last,pressure_last_sem,z_last,z_last_sem\n";
   std::string md =
       "| dim | N | prep | history | mu | runs | converged | isostatic | floppy modes all local | "
-      "phi_c | z_c | n_s | last jammed phi | its p | its z |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "fit in p window | phi_c | z_c | n_s | last jammed phi | its p | its z |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& g : groups) {
     const auto& k = g.key;
-    csv += fmt::format("{},{},{},{},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", k.dim, k.n, k.prep,
+    csv += fmt::format("{},{},{},{},{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", k.dim, k.n, k.prep,
                        k.history, k.mu, g.runs, g.converged, static_cast<double>(g.isostatic) / g.runs,
-                       g.only_local_floppy, g.local_floppy_known,
+                       g.only_local_floppy, g.local_floppy_known, g.fit_in_window,
                        g.phi_c.mean, g.phi_c.sem, g.z_c.mean, g.z_c.sem, g.sliding_fraction.mean,
                        g.sliding_fraction.sem, g.mean_zeta.mean, g.mean_zeta.sem, g.phi_last.mean,
                        g.phi_last.sem, g.pressure_last.mean, g.pressure_last.sem, g.z_last.mean,
                        g.z_last.sem);
-    md += fmt::format("| {} | {} | {} | {} | {:g} | {} | {} | {}/{} | {}/{} | {} | {} | {} | {} | {:.1e} | {} |\n",
+    md += fmt::format("| {} | {} | {} | {} | {:g} | {} | {} | {}/{} | {}/{} | {}/{} | {} | {} | {} | {} | {:.1e} | {} |\n",
                       k.dim, k.n, k.prep, k.history, k.mu, g.runs, g.converged, g.isostatic, g.runs,
-                      g.only_local_floppy, g.local_floppy_known, plus_minus(g.phi_c, 4),
+                      g.only_local_floppy, g.local_floppy_known, g.fit_in_window, g.runs, plus_minus(g.phi_c, 4),
                       plus_minus(g.z_c, 3), plus_minus(g.sliding_fraction, 3), plus_minus(g.phi_last, 4),
                       g.pressure_last.mean, plus_minus(g.z_last, 3));
   }

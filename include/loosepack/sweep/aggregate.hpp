@@ -34,6 +34,9 @@ struct RunRecord {
   bool converged = false;
   double sliding_fraction = 0.0, mean_zeta = 0.0;
   bool isostatic = false;  // rigidity verdict of the last jammed state
+  // The jamming-point fit used only states at p <= the run's fit window (fit_pressure_max
+  // of run.json), rather than falling back to the lowest-pressure states above it.
+  bool fit_in_window = false;
   // Whether every floppy mode of the last jammed state is one of single particles (rigid
   // but for, e.g., spheres rolling in the groove of their two contacts); empty for a
   // summary written before loosepack reported local_floppy_modes.
@@ -66,7 +69,7 @@ MeanSem mean_sem(const std::vector<double>& values);
 // The runs of one setting (all seeds).
 struct GroupStats {
   GroupKey key;
-  int runs = 0, converged = 0, isostatic = 0;
+  int runs = 0, converged = 0, isostatic = 0, fit_in_window = 0;
   int only_local_floppy = 0, local_floppy_known = 0;  // runs with it, runs that report it
   MeanSem phi_c, z_c, sliding_fraction, mean_zeta, phi_last, pressure_last, z_last;
 };
