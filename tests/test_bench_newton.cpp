@@ -78,6 +78,50 @@ TEMPLATE_TEST_CASE_SIG("Newton from huge overlaps stays finite and lowers the en
   CHECK(s.energy < e0);
 }
 
+TEST_CASE("Newton hands negative curvature to FIRE and resumes from its end", "[minimise][newton]") {
+  // A compressed straight chain of discs wrapping the periodic box: every contact has
+  // transverse stiffness -f_n / r, so H has negative curvature along the chain's buckling.
+  // One disc nudged off the line is pushed further off; Newton's step heads back to the line.
+  Packing<2> p;
+  const int n = 8;
+  const double spacing = 0.95;
+  p.box.side = n * spacing;
+  for (int i = 0; i < n; ++i) {
+    p.diameters.push_back(1.0);
+    p.positions.push_back(loosepack::Vec<2>(0.5 * spacing + i * spacing, 0.5 * p.box.side));
+  }
+  System<2> line(p);
+  Eigen::VectorXd f;
+  const double e_line = line.evaluate(System<2>::coordinates_of(p), f);
+  REQUIRE(e_line > 0.0);
+  p.positions[3][1] += 1e-3;
+  System<2> system(p);
+  Eigen::VectorXd x = System<2>::coordinates_of(p);
+  lm::Options o;
+  o.max_force_evals = 100'000;
+  long last_evals = 0;
+  bool monotonic = true;
+  const lm::Summary s = lm::newton<2>(system, x, o, [&](const lm::Progress& pr) {
+    monotonic = monotonic && pr.force_evals >= last_evals;
+    last_evals = pr.force_evals;
+    return true;
+  });
+  INFO(s.brief_report());
+  CHECK(s.fire_handovers >= 1);
+  CHECK(s.converged());
+  // The chain buckled: far below the energy of the straight line it started next to.
+  CHECK(s.energy < 1e-3 * e_line);
+  CHECK(monotonic);
+  CHECK_THAT(s.brief_report(), Catch::Contains("handovers to FIRE on negative curvature"));
+  // Without handovers the shifted Newton steps end elsewhere or take longer: the count is
+  // what the option allows.
+  lm::Options none = o;
+  none.newton_fire_handovers = 0;
+  Eigen::VectorXd y = System<2>::coordinates_of(p);
+  System<2> again(p);
+  CHECK(lm::newton<2>(again, y, none).fire_handovers == 0);
+}
+
 // A problem with no Hessian: one free coordinate in a harmonic well.
 struct Well {
   Eigen::Index size() const { return 1; }

@@ -89,6 +89,7 @@ int run(const MinimiseArgs& a, const nlohmann::json& state, minimise::Method met
                                    {"iterations", summary.iterations},
                                    {"outer_passes", summary.outer_passes},
                                    {"coulomb_evals", summary.coulomb_evals},
+                                   {"fire_handovers", summary.fire_handovers},
                                    {"force_evaluations", summary.force_evals},
                                    {"wall_seconds", summary.wall_seconds},
                                    {"max_residual", summary.max_residual},

@@ -41,13 +41,14 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
   double best = std::numeric_limits<double>::infinity();
   double lowest_energy = std::numeric_limits<double>::infinity();
   int without_progress = 0, handovers = 0;
-  long coulomb_evals = 0;
+  long coulomb_evals = 0, fire_handovers = 0;
   const auto finish = [&](Summary s) {
     s.method = method;
     s.force_evals = evals;
     s.iterations = iterations;
     s.outer_passes = passes;
     s.coulomb_evals = coulomb_evals;
+    s.fire_handovers = fire_handovers;
     s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return s;
   };
@@ -129,6 +130,7 @@ Summary relax_frictional(Method method, Packing<D>& packing, const Options& o, c
     ++passes;
     evals += s.force_evals;
     iterations += s.iterations;
+    fire_handovers += s.fire_handovers;
     // Committed: the slip projected onto the cone of the pass's end, contacts formed in
     // the pass given springs, the reference moved. (Keeping the trial springs unprojected
     // between passes instead, the fixed point of a step with one commit, cycles: 3D

@@ -105,6 +105,8 @@ bool Options::is_valid(std::string* why) const {
   c.require(newton_shift > 0.0 && newton_shift < 1.0, "newton_shift", "in (0, 1)", newton_shift);
   c.require(newton_max_backtracks >= 0, "newton_max_backtracks", ">= 0", newton_max_backtracks);
   c.require(newton_stall_steps >= 1, "newton_stall_steps", ">= 1", newton_stall_steps);
+  c.require(newton_fire_handovers >= 0, "newton_fire_handovers", ">= 0", newton_fire_handovers);
+  c.require(newton_fire_evals >= 1, "newton_fire_evals", ">= 1", newton_fire_evals);
   c.require(friction_max_passes >= 1, "friction_max_passes", ">= 1", friction_max_passes);
   return c.ok;
 }
@@ -134,11 +136,14 @@ std::string Summary::brief_report() const {
                                      coulomb_evals > 0 ? fmt::format(", {} of FIRE on the Coulomb law", coulomb_evals)
                                                        : std::string())
                        : std::string();
+  const std::string handovers =
+      fire_handovers > 0 ? fmt::format(", {} handovers to FIRE on negative curvature", fire_handovers)
+                         : std::string();
   return fmt::format(
-      "{}{}: {} after {} iterations ({} force evaluations{}{}), energy {:.10g}, "
+      "{}{}: {} after {} iterations ({} force evaluations{}{}{}), energy {:.10g}, "
       "max force {:.3e} (residual {:.3e}), {:.3f} s",
-      stalled, to_string(method), to_string(termination), iterations, force_evals, passes, commits, energy,
-      max_force, max_residual, wall_seconds);
+      stalled, to_string(method), to_string(termination), iterations, force_evals, passes, commits,
+      handovers, energy, max_force, max_residual, wall_seconds);
 }
 
 namespace detail {

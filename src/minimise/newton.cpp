@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "loosepack/energy/incremental_hessian.hpp"
+#include "loosepack/minimise/fire.hpp"
 #include "loosepack/rigidity/dof_map.hpp"
 #include "loosepack/rigidity/hessian.hpp"
 #include "loosepack/rigidity/suitesparse.hpp"
@@ -57,8 +58,14 @@ Summary newton_run(P& system, Eigen::VectorXd& x, const Options& o, const Callba
   rigidity::SuiteSparse ss;
   double best = cur.residual();
   int without_progress = 0;
+  long handovers = 0;
+  const auto done = [&](Termination t) {
+    Summary s = mon.finish(t, cur);
+    s.fire_handovers = handovers;
+    return s;
+  };
   for (;;) {
-    if (!mon.budget_left()) return mon.finish(Termination::BudgetExhausted, cur);
+    if (!mon.budget_left()) return done(Termination::BudgetExhausted);
     const rigidity::SparseMatrix h = hessian_at(x);
     // Gershgorin: H + lambda I is positive definite for lambda above the largest absolute
     // column sum (H is symmetric).
@@ -73,13 +80,20 @@ Summary newton_run(P& system, Eigen::VectorXd& x, const Options& o, const Callba
     if constexpr (AnchoredEnergy<P>) system.set_energy_anchor(x);
     bool accepted = false;
     bool lowered = false;  // the accepted step lowered the energy by a tenth of F.dx at least
+    bool negative_curvature = false;
     // Levenberg-style: a shift that gives no acceptable step within a few halvings is raised
     // a hundredfold, which shortens the step along soft modes (a particle held by contacts
     // about to open) far more than along stiff ones. Near lambda = scale the step is a
     // scaled steepest descent, the last resort.
-    for (double lambda = o.newton_shift * scale; !accepted && lambda <= 10.0 * scale && mon.budget_left();) {
+    const double first_shift = o.newton_shift * scale;
+    for (double lambda = first_shift; !accepted && lambda <= 10.0 * scale && mon.budget_left();) {
       const rigidity::Factor factor = ss.factor(h, -lambda, rigidity::Factor::Kind::Cholesky);
       if (!factor.ok()) {  // indefinite (prestress) or singular to round-off
+        // The first shift lifts round-off zero modes: failing there, H curves downwards.
+        if (lambda == first_shift && handovers < o.newton_fire_handovers) {
+          negative_curvature = true;
+          break;
+        }
         lambda *= 10.0;
         continue;
       }
@@ -111,24 +125,45 @@ Summary newton_run(P& system, Eigen::VectorXd& x, const Options& o, const Callba
       lambda *= 100.0;
     }
     if constexpr (AnchoredEnergy<P>) system.clear_energy_anchor();
+    if (negative_curvature) {
+      // FIRE descends through it; its callback sees the evaluations of the whole run.
+      ++handovers;
+      Options fo = o;
+      fo.max_force_evals = std::min(o.newton_fire_evals, o.max_force_evals - mon.force_evals());
+      const long before = mon.force_evals();
+      const Callback fire_cb = cb ? Callback([&cb, before](const Progress& p) {
+        Progress total = p;
+        total.force_evals += before;
+        return cb(total);
+      })
+                                  : Callback{};
+      const Summary fs = fire(system, x, fo, fire_cb);
+      mon.count_evals(fs.force_evals);
+      mon.count_eval();
+      const double e = system.evaluate(x, f);
+      cur = detail::measure(system, e, f);
+      if (!detail::all_finite(e, f)) return done(Termination::Diverged);
+      if (mon.converged(cur)) return done(Termination::Converged);
+      best = std::min(best, cur.residual());
+      without_progress = 0;
+      continue;
+    }
     if (!accepted) {
       // Leave the system's last evaluation at x, as the other minimisers do.
       mon.count_eval();
       const double e = system.evaluate(x, f);
       cur = detail::measure(system, e, f);
-      if (!mon.budget_left() && !mon.converged(cur))
-        return mon.finish(Termination::BudgetExhausted, cur);
-      return mon.finish(mon.converged(cur) ? Termination::Converged : Termination::LineSearchFailed,
-                        cur);
+      if (!mon.budget_left() && !mon.converged(cur)) return done(Termination::BudgetExhausted);
+      return done(mon.converged(cur) ? Termination::Converged : Termination::LineSearchFailed);
     }
-    if (auto t = mon.end_iteration(cur)) return mon.finish(*t, cur);
+    if (auto t = mon.end_iteration(cur)) return done(*t);
     // Newton steps halve the residual, or far from the minimum at least lower the energy
     // measurably, until the round-off of the forces: past that they only shuffle noise.
     if (cur.residual() < 0.5 * best || lowered) {
       best = std::min(best, cur.residual());
       without_progress = 0;
     } else if (++without_progress >= o.newton_stall_steps) {
-      return mon.finish(Termination::Stalled, cur);
+      return done(Termination::Stalled);
     }
   }
 }

@@ -108,6 +108,11 @@ struct Options {
   double newton_shift = 1e-12;
   int newton_max_backtracks = 4;
   int newton_stall_steps = 3;  // steps that neither halve the residual nor lower the energy
+  // Where H has negative curvature beyond round-off (its Cholesky fails at the first shift),
+  // a Newton step heads for the saddle: FIRE takes over for newton_fire_evals evaluations
+  // and Newton resumes from its end, at most newton_fire_handovers times per run.
+  int newton_fire_handovers = 10;
+  long newton_fire_evals = 2000;
 
   // Frictional relaxations (frictional.hpp): outer passes of minimisation at frozen slip
   // limits, each ended by a commit of the springs, before the run counts as Stalled.
@@ -148,6 +153,8 @@ struct Summary {
   // Frictional passes: evaluations of FIRE on the Coulomb law where the passes stalled
   // (included in force_evals; minimise/frictional.hpp).
   long coulomb_evals = 0;
+  // Newton: stretches handed to FIRE on negative curvature (their evaluations included).
+  long fire_handovers = 0;
 
   bool converged() const { return termination == Termination::Converged; }
   std::string brief_report() const;
@@ -202,6 +209,7 @@ class Monitor {
 
   bool budget_left() const { return evals_ < o_.max_force_evals; }
   void count_eval() { ++evals_; }
+  void count_evals(long k) { evals_ += k; }
   long force_evals() const { return evals_; }
   long iterations() const { return iterations_; }
   bool converged(const Measure& m) const {
