@@ -9,7 +9,9 @@ run's unjamming threshold. Where every method unjams, the collapse is the packin
 one balances a jammed state, the run's solver missed it.
 
 Usage: benchmarks/collapse_check.py RUN_DIR... [--out FILE.md]
-  LOOSEPACK=binary (default build/loosepack), MAX_EVALS (default 500000).
+  LOOSEPACK=binary (default build/loosepack), MAX_EVALS (default 500000, the trial budget of
+  a frictional decompression), NEWTON_MAX_EVALS (default 5000: each Newton step assembles
+  and factorises the Hessian of Pi, 0.1-0.3 s at 3D N = 1024).
 """
 import argparse
 import json
@@ -21,7 +23,7 @@ import tempfile
 METHODS = [("fire", "coulomb"), ("cg", "passes"), ("lbfgs", "passes"), ("newton", "passes")]
 
 
-def check(binary, run, max_evals, work):
+def check(binary, run, max_evals, newton_max_evals, work):
     summary = json.load(open(os.path.join(run, "summary.json")))
     phi_u = summary["unjamming_bracket"]["phi_unjammed"]
     last = summary["last_jammed"]
@@ -31,7 +33,8 @@ def check(binary, run, max_evals, work):
         report = out.replace(".json", "-report.json")
         cmd = [binary, "minimise", os.path.join(run, "jammed.json"), "--out", out, "--report", report,
                "--phi", repr(phi_u), "--unjammed-energy", "1e-16", "--minimiser", method,
-               "--friction-solver", solver, "--max-evals", str(max_evals), "--quiet"]
+               "--friction-solver", solver, "--max-evals",
+               str(newton_max_evals if method == "newton" else max_evals), "--quiet"]
         code = subprocess.run(cmd, stderr=subprocess.PIPE, text=True).returncode
         if not os.path.exists(report):
             rows.append((method, f"exit {code}", "", "", "", ""))
@@ -50,11 +53,12 @@ def main():
     a = ap.parse_args()
     binary = os.environ.get("LOOSEPACK", "build/loosepack")
     max_evals = int(os.environ.get("MAX_EVALS", "500000"))
+    newton_max_evals = int(os.environ.get("NEWTON_MAX_EVALS", "5000"))
     lines = ["| run | last jammed phi, p | next phi | method | ending | p | z | evaluations | s |",
              "|---|---|---|---|---|---|---|---|---|"]
     with tempfile.TemporaryDirectory() as work:
         for run in a.runs:
-            s, phi_u, last, rows = check(binary, run, max_evals, work)
+            s, phi_u, last, rows = check(binary, run, max_evals, newton_max_evals, work)
             for k, (method, ending, p, z, evals, sec) in enumerate(rows):
                 head = (f"{s['dim']}D mu {s['mu']:g} seed {s['seed']}", f"{last['phi']:.5f}, {last['pressure']:.1e}",
                         f"{phi_u:.5f}") if k == 0 else ("", "", "")
