@@ -41,6 +41,13 @@ void remove_translation(Eigen::VectorXd& dx, int particles) {
   blocks.colwise() -= mean;
 }
 
+// H + lambda I still indefinite at this lambda (relative to the largest column sum) is
+// negative curvature that FIRE is handed. Below it the shift alone deals with it: a
+// rattler's last weak contact near a minimum (-f_n / r, a few 1e-9 of the scale) would
+// otherwise hand a polish from 1e-6 to FIRE (s2d_086: a 400-evaluation reference polish
+// ending at 8e-9).
+constexpr double negative_curvature_shift = 1e-8;
+
 // Newton's method on any system with a Hessian: hessian_at(x) gives H = -dF/dx. Energy
 // changes are measured with the system's anchor where it has one (frictionless) and from
 // the totals otherwise, where the fall of |F| decides near the minimum.
@@ -85,12 +92,10 @@ Summary newton_run(P& system, Eigen::VectorXd& x, const Options& o, const Callba
     // a hundredfold, which shortens the step along soft modes (a particle held by contacts
     // about to open) far more than along stiff ones. Near lambda = scale the step is a
     // scaled steepest descent, the last resort.
-    const double first_shift = o.newton_shift * scale;
-    for (double lambda = first_shift; !accepted && lambda <= 10.0 * scale && mon.budget_left();) {
+    for (double lambda = o.newton_shift * scale; !accepted && lambda <= 10.0 * scale && mon.budget_left();) {
       const rigidity::Factor factor = ss.factor(h, -lambda, rigidity::Factor::Kind::Cholesky);
       if (!factor.ok()) {  // indefinite (prestress) or singular to round-off
-        // The first shift lifts round-off zero modes: failing there, H curves downwards.
-        if (lambda == first_shift && handovers < o.newton_fire_handovers) {
+        if (lambda >= negative_curvature_shift * scale && handovers < o.newton_fire_handovers) {
           negative_curvature = true;
           break;
         }

@@ -108,7 +108,8 @@ struct Options {
   double newton_shift = 1e-12;
   int newton_max_backtracks = 4;
   int newton_stall_steps = 3;  // steps that neither halve the residual nor lower the energy
-  // Where H has negative curvature beyond round-off (its Cholesky fails at the first shift),
+  // Where H has negative curvature (its Cholesky fails still at a shift of 1e-8 of H's
+  // largest column sum),
   // a Newton step heads for the saddle: FIRE takes over for newton_fire_evals evaluations
   // and Newton resumes from its end, at most newton_fire_handovers times per run.
   int newton_fire_handovers = 10;
