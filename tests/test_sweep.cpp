@@ -139,6 +139,10 @@ TEST_CASE("a run's fit is in its window when its states reach the run's fit pres
   CHECK(runs[0].fit_in_window);
   CHECK_FALSE(runs[1].fit_in_window);
   CHECK(runs[2].fit_in_window);
+  // A run.json that is not JSON is named, not read as a malformed summary.
+  write_run("d", 3e-4, 0.0);
+  std::ofstream(root / "d" / "run.json") << "{ not json";
+  CHECK_THROWS_WITH(read_runs({root}, nullptr), Catch::Contains("d/run.json: malformed run settings"));
   std::filesystem::remove_all(root);
 }
 

@@ -52,10 +52,10 @@ std::vector<std::string> plan_scene_names(bool quick) {
 std::vector<std::string> plan_method_names(bool quick) {
   std::vector<std::string> names;
   for (const auto& m : suite_methods(0)) names.push_back(m.name);
-  if (!quick)
+  if (!quick) {
     for (const auto& m : probe_methods(0)) names.push_back(m.name);
-  if (!quick)
     for (const auto& m : frictional_probe_methods(0)) names.push_back(m.name);
+  }
   return names;
 }
 

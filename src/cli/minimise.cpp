@@ -40,17 +40,17 @@ struct MinimiseArgs {
 template <int D, class T>
 minimise::Summary relax(Packing<D>& p, minimise::Method method, const minimise::Options& options,
                         bool passes, const minimise::Callback& cb, PackingMeasures& measures) {
-  minimise::Summary summary;
   if (T::has_springs && passes) {
-    summary = minimise::relax_frictional(method, p, options, cb);
-  } else {
-    System<D, T> system(p);
-    Eigen::VectorXd x = System<D, T>::coordinates_of(p);
-    summary = minimise::minimise(method, system, x, options, cb);
-    system.store_state(x, p);
+    const auto summary = minimise::relax_frictional(method, p, options, cb);
+    System<D, T> committed(p);  // the passes leave their state in p
+    measures = measure(committed, System<D, T>::coordinates_of(p), packing_fraction(p));
+    return summary;
   }
-  System<D, T> relaxed(p);
-  measures = measure(relaxed, System<D, T>::coordinates_of(p), packing_fraction(p));
+  System<D, T> system(p);
+  Eigen::VectorXd x = System<D, T>::coordinates_of(p);
+  const auto summary = minimise::minimise(method, system, x, options, cb);
+  measures = measure(system, x, packing_fraction(p));
+  system.store_state(x, p);
   return summary;
 }
 

@@ -71,6 +71,19 @@ const std::vector<double>& column(const std::map<std::string, std::vector<double
   return it->second;
 }
 
+// The run's fit window (fit_pressure_max of its run.json; the protocol's default without one).
+double fit_window(const fs::path& folder) {
+  const fs::path path = folder / "run.json";
+  double window = DecompressionConfig{}.fit_pressure_max;
+  if (!fs::exists(path)) return window;
+  std::ifstream in(path);
+  try {
+    return nlohmann::json::parse(in).value("fit_pressure_max", window);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(fmt::format("{}: malformed run settings: {}", path.string(), e.what()));
+  }
+}
+
 RunRecord read_run(const fs::path& folder) {
   RunRecord r;
   r.folder = folder;
@@ -96,13 +109,8 @@ RunRecord read_run(const fs::path& folder) {
     if (s.contains("rigidity") && s["rigidity"].contains("local_floppy_modes"))
       r.only_local_floppy = s["rigidity"].at("floppy_modes").get<long>() ==
                             s["rigidity"].at("local_floppy_modes").get<long>();
-    double window = DecompressionConfig{}.fit_pressure_max;  // for runs without run.json
-    if (fs::exists(folder / "run.json")) {
-      std::ifstream config(folder / "run.json");
-      window = nlohmann::json::parse(config).value("fit_pressure_max", window);
-    }
-    r.fit_in_window = s.contains("fit") && s["fit"].value("pressure_max", 0.0) > 0.0 &&
-                      s["fit"].value("pressure_max", 0.0) <= window;
+    const double fit_pressure = s.contains("fit") ? s["fit"].value("pressure_max", 0.0) : 0.0;
+    r.fit_in_window = fit_pressure > 0.0 && fit_pressure <= fit_window(folder);
     r.force_evaluations = s.value("force_evaluations", 0L);
     r.wall_seconds = s.value("wall_seconds", 0.0);
     if (s.contains("loosepack") && s["loosepack"].is_object())
