@@ -282,7 +282,7 @@ TEMPLATE_TEST_CASE_SIG("an unfinished frictional relaxation reports the state it
 TEMPLATE_TEST_CASE_SIG("translating a packing moves its forces by less than the round-off floor",
                        "[friction][potential]", ((int D), D), 2, 3) {
   for (const double mu : {0.0, 0.5}) {
-    Packing<D> p = test::random_scene<D>(D == 2 ? 1024 : 512, D == 2 ? 0.86 : 0.65, 7);
+    Packing<D> p = test::random_scene<D>(1024, D == 2 ? 0.86 : 0.65, 7);
     p.mu = mu;
     Friction<D> system(p);
     const Eigen::VectorXd x = Friction<D>::coordinates_of(p);
@@ -301,6 +301,48 @@ TEMPLATE_TEST_CASE_SIG("translating a packing moves its forces by less than the 
   }
 }
 
+
+// A packing balanced by Newton, whose last step lands at the round-off of its forces, seen
+// from other origins: its max force is round-off alone there, and the floor must lie above
+// it, or a minimiser asked for less burns its whole budget.
+TEMPLATE_TEST_CASE_SIG("a packing balanced by Newton stays under the round-off floor when translated",
+                       "[friction][potential]", ((int D), D), 2, 3) {
+  const std::uint64_t seed = GENERATE(7, 8);
+  Packing<D> p = test::random_scene<D>(1024, D == 2 ? 0.86 : 0.65, seed);
+  using Frictionless = System<D, NoTangential>;
+  minimise::Options o;
+  o.tol = 1e-300;  // only the floor ends the runs
+  o.abs_tol = 0.0;
+  {
+    Frictionless system(p);
+    Eigen::VectorXd x = Frictionless::coordinates_of(p);
+    o.tol = 1e-9;  // Newton then starts inside the basin
+    REQUIRE(minimise::minimise(minimise::Method::Cg, system, x, o).converged());
+    o.tol = 1e-300;
+    const minimise::Summary s = minimise::minimise(minimise::Method::Newton, system, x, o);
+    INFO(s.brief_report());
+    REQUIRE(s.converged());
+    REQUIRE(s.fire_handovers == 0);  // Newton's own last step
+    system.store_state(x, p);
+  }
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uniform(0.0, p.box.side);
+  double largest = 0.0, floor = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    Vec<D> shift;
+    for (int d = 0; d < D; ++d) shift[d] = uniform(rng);
+    Packing<D> moved = p;
+    for (auto& x : moved.positions) x = moved.box.wrap(Vec<D>(x + shift));
+    Frictionless system(moved);
+    Eigen::VectorXd f;
+    system.evaluate(Frictionless::coordinates_of(moved), f);
+    largest = std::max(largest, system.max_block_norm(f));
+    floor = system.force_floor();
+  }
+  INFO("seed " << seed << ": largest max force " << largest << ", floor " << floor);
+  CHECK(largest > 0.0);
+  CHECK(largest <= floor);
+}
 
 TEMPLATE_TEST_CASE_SIG("where the passes stall, FIRE on the Coulomb law continues and the result "
                        "balances under that law",

@@ -134,6 +134,9 @@ Command add_minimise(CLI::App& app) {
   sub->add_option("--tol", args->options.tol, "Max force relative to the mean normal force")->capture_default_str();
   sub->add_option("--abs-tol", args->options.abs_tol, "Absolute floor of the max force")->capture_default_str();
   sub->add_option("--max-evals", args->options.max_force_evals, "Force evaluations allowed")->capture_default_str();
+  sub->add_option("--max-move", args->options.max_step,
+                  "Largest displacement of one particle in one minimiser step (lengths)")
+      ->capture_default_str();
   sub->add_option("--phi", args->phi,
                   "First rescale the state affinely to this packing fraction (a strain step: "
                   "springs as committed)");

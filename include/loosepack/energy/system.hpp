@@ -119,11 +119,14 @@ class System {
   double max_block_norm(const Eigen::VectorXd& v) const;
   double force_scale() const { return totals_.mean_normal_force; }
   // The round-off of a force formed from positions of magnitude L: about eps k_n L per
-  // contact, a few contacts per particle. (Translating a 2D N = 1024 packing at p = 1.7e-5,
-  // L = 37.6, by a constant moves its max force between 2.0e-14 and 3.6e-14.) No minimiser
-  // can balance a packing below it; the stopping rule's absolute floor is at least this.
+  // contact, a few contacts per particle, more where springs and torques add theirs. (Seen
+  // from other origins, random N = 1024 packings balanced by Newton have max forces of
+  // 5-7 eps k_n L, 2D and 3D, without friction; a frictional 3D state of the reference
+  // study, 8.1-8.7.) No minimiser can balance a packing below it; the stopping rule's
+  // absolute floor is at least this.
   double force_floor() const {
-    return 8.0 * std::numeric_limits<double>::epsilon() * normal_.kn * box_.side;
+    constexpr double contacts_round_off = Tangential::has_springs ? 16.0 : 8.0;
+    return contacts_round_off * std::numeric_limits<double>::epsilon() * normal_.kn * box_.side;
   }
   const ContactTotals& totals() const { return totals_; }
 
