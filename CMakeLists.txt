@@ -44,6 +44,7 @@ add_library(loosepack_core
   src/minimise/minimisers.cpp
   src/minimise/newton.cpp
   src/minimise/frictional.cpp
+  src/md/granular_md.cpp
   src/bench/scene.cpp
   src/bench/run.cpp
   src/bench/suite.cpp
@@ -86,6 +87,7 @@ add_executable(loosepack
   src/cli/decompress.cpp
   src/cli/minimise.cpp
   src/cli/export.cpp
+  src/cli/random.cpp
   src/cli/analyse.cpp
   src/cli/bench.cpp
   src/cli/sweep.cpp

@@ -19,6 +19,7 @@ add_executable(loosepack_tests
   test_friction.cpp
   test_friction_protocol.cpp
   test_incremental_potential.cpp
+  test_granular_md.cpp
   test_bench_newton.cpp
   test_bench_suite.cpp
   test_bench_record.cpp

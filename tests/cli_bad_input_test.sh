@@ -92,6 +92,13 @@ c max-step-beyond      'max step must lie'            decompress --max-step 0.9 
 c max-step-nan         'max step must lie'            decompress --max-step nan --out "$out/run"
 c prep-step-negative   'prep step must lie'           decompress --prep-step -1e-3 --out "$out/run"
 c prep-max-evals-0     'prep max evals must be'       decompress --prep-max-evals 0 --out "$out/run"
+c prep-relax-unknown   'prep relaxation must be md'   decompress --prep quench --prep-relaxation anneal --out "$out/run"
+c md-step-unstable     'md time step 0.9 is at or above the stability bound' decompress --prep quench --mu 0.5 --md-time-step 0.9 --out "$out/run"
+c md-drag-negative     'drag must be >= 0, got -0.1'  decompress --prep quench --md-drag -0.1 --out "$out/run"
+c md-restitution-2     'restitution must be in \[0, 1\], got 2' decompress --prep quench --md-restitution 2 --out "$out/run"
+c md-max-steps-0       'max steps must be > 0, got 0' decompress --prep quench --md-max-steps 0 --out "$out/run"
+c random-phi-1         'phi must lie in .0, 1., got 1' random --phi 1 --out "$out/r.json"
+c random-n-0           'n must be at least 2, got 0'  random --n 0 --out "$out/r.json"
 c out-unwritable       '/proc/loosepack-test'         decompress --dim 2 --n 32 --out /proc/loosepack-test
 c out-under-a-file     'pair.json/run'                decompress --dim 2 --n 32 --out "$in/pair.json/run"
 c resume-nowhere       'resume.*no checkpoint'        decompress --resume "$work/nowhere"

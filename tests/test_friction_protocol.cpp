@@ -66,6 +66,34 @@ TEMPLATE_TEST_CASE_SIG("every accepted frictional state balances forces and torq
   }
 }
 
+TEMPLATE_TEST_CASE_SIG("the quench's end state balances to the stopping rule before the "
+                       "decompression starts",
+                       "[friction][protocol][md]", ((int D), D), 2, 3) {
+  for (const char* relaxation : {"md", "minimiser"}) {
+    auto config = small_config<D>(0.5, 2);
+    config.prep = "quench";
+    config.prep_relaxation = relaxation;
+    INFO("relaxation " << relaxation);
+    long md_steps = 0;
+    bool md_converged = false;
+    auto progress = prepare_decompression<D>(config, {}, [&](const md::Progress& p, const md::Summary* end) {
+      md_steps = p.step;
+      if (end) md_converged = end->converged;
+    });
+    if (std::string(relaxation) == "md") {
+      CHECK(md_steps > 0);
+      CHECK(md_converged);
+    } else {
+      CHECK(md_steps == 0);
+    }
+    // Balanced under the Coulomb law, every spring within its cone, at phi_init.
+    test::check_frictional_state(progress.jammed, config.minimiser);
+    CHECK_FALSE(progress.jammed.springs.empty());
+    CHECK(progress.trace.front().measures.phi == Approx(config.phi_init).epsilon(1e-12));
+    CHECK(progress.trace.front().measures.pressure > 0.0);
+  }
+}
+
 TEMPLATE_TEST_CASE_SIG("a decompression relaxed in outer passes of CG on the incremental "
                        "potential accepts only states balanced under the Coulomb law",
                        "[friction][protocol][potential]", ((int D), D), 2, 3) {

@@ -117,6 +117,7 @@ nlohmann::json summary_json(const DecompressionConfig& c, const DecompressionRes
       {"seed", c.seed},
       {"phi_init", c.phi_init},
       {"prep", c.prep},
+      {"prep_relaxation", c.prep == "quench" ? nlohmann::json(c.prep_relaxation) : nlohmann::json()},
       {"history", c.history},
       {"minimiser", minimise::to_string(c.method)},
       {"friction_minimiser", c.mu > 0.0 ? nlohmann::json(minimise::to_string(c.friction_method)) : nlohmann::json()},
@@ -252,6 +253,11 @@ int run(const DecompressArgs& args, const DecompressionConfig& config, const fs:
                  config.prep == "frictional"
                      ? fmt::format("compressing with friction from phi = {} to {}",
                                    config.phi_init - config.prep_range, config.phi_init)
+                 : config.prep == "quench"
+                     ? fmt::format("quenching a random packing at phi = {} with friction on, by {}",
+                                   config.phi_init,
+                                   config.prep_relaxation == "md" ? "damped MD, then the minimiser"
+                                                                  : "the minimiser")
                      : fmt::format("relaxing a random packing at phi = {}", config.phi_init));
     const CompressionCallback compression_progress = [&](const PackingMeasures& m,
                                                          const minimise::Summary& s, long total) {
@@ -260,10 +266,19 @@ int run(const DecompressArgs& args, const DecompressionConfig& config, const fs:
                  m.phi, m.pressure, m.z, s.force_evals, total);
       if (s.stalled_evals > 0) fmt::print(stderr, "          {}\n", s.brief_report());
     };
+    // One line per 10,000 MD steps of the quench, and its ending.
+    const QuenchCallback quench_progress = [&](const md::Progress& p, const md::Summary* final) {
+      if (args.quiet || (!final && p.step % 10'000 != 0)) return;
+      fmt::print(stderr, "md  step {:>9d}  t {:.4g}  kinetic {:.3e}  residual {:.3e}  p {:.3e}  contacts {}{}\n",
+                 p.step, p.time, p.kinetic_per_particle, p.residual, p.pressure, p.contacts,
+                 final ? fmt::format("  {} ({:.1f} s, time step {:.4g})", final->ending,
+                                     final->wall_seconds, final->time_step)
+                       : "");
+    };
     const fs::path unconverged = dir / "unconverged_preparation.json";
     fs::remove(unconverged);  // from an earlier attempt in this folder
     try {
-      progress = prepare_decompression<D>(config, compression_progress);
+      progress = prepare_decompression<D>(config, compression_progress, quench_progress);
     } catch (const PreparationUnconverged<D>& e) {
       // Kept for inspection: `loosepack analyse` or `minimise` take it from here.
       write_packing_state(unconverged, e.state);
@@ -314,7 +329,29 @@ Command add_decompress(CLI::App& app) {
       ->capture_default_str()
       ->check(seed_value());
   sub->add_option("--phi-init", c.phi_init, "Packing fraction of the over-compressed start (default 0.65 in 3D, 0.86 in 2D)");
-  sub->add_option("--prep", c.prep, "Preparation: frictionless or frictional")->capture_default_str();
+  sub->add_option("--prep", c.prep,
+                  "Preparation: frictionless (the random start relaxed without friction), "
+                  "frictional (compressed with friction from phi-init - 0.15) or quench (the "
+                  "random start relaxed with friction on)")
+      ->capture_default_str();
+  sub->add_option("--prep-relaxation", c.prep_relaxation,
+                  "How --prep quench relaxes: md (damped granular MD, then balanced by the "
+                  "minimiser) or minimiser")
+      ->capture_default_str();
+  sub->add_option("--md-time-step", c.md.time_step,
+                  "Quench MD time step (default: 0.03 of the stability bound 2 / omega_max of one contact)");
+  sub->add_option("--md-restitution", c.md.restitution,
+                  "Quench MD normal restitution e_n in [0, 1] (0: critical damping)")
+      ->capture_default_str();
+  sub->add_option("--md-drag", c.md.drag, "Quench MD viscous drag rate gamma_v (sqrt(k_n / m))")
+      ->capture_default_str();
+  sub->add_option("--md-kinetic-tol", c.md.kinetic_tol,
+                  "Quench MD ends once its kinetic energy is below this fraction of the elastic energy...")
+      ->capture_default_str();
+  sub->add_option("--md-residual-tol", c.md.residual_tol,
+                  "...and this max force over the mean normal force")
+      ->capture_default_str();
+  sub->add_option("--md-max-steps", c.md.max_steps, "Quench MD step budget")->capture_default_str();
   sub->add_option("--history", c.history, "Contact history: static, reset=K or none")->capture_default_str();
   sub->add_option("--minimiser", args->minimiser,
                   "Minimiser of every relaxation: fire, cg, lbfgs or newton (default: fire without "
@@ -360,7 +397,9 @@ Command add_decompress(CLI::App& app) {
     if (a.continue_run && a.out.empty())
       throw InputError("--continue needs --out: the folder of the run to continue or start");
     if (resuming) {
-      for (const char* flag : {"--dim", "--n", "--mu", "--seed", "--phi-init", "--prep", "--history",
+      for (const char* flag : {"--dim", "--n", "--mu", "--seed", "--phi-init", "--prep", "--prep-relaxation",
+                               "--md-time-step", "--md-restitution", "--md-drag", "--md-kinetic-tol",
+                               "--md-residual-tol", "--md-max-steps", "--history",
                                "--minimiser", "--kt-ratio", "--tol", "--max-evals", "--stall-window",
                                "--resolution", "--commit-interval", "--friction-solver", "--max-step",
                                "--prep-step", "--prep-max-evals", "--out"})

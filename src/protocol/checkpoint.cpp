@@ -23,8 +23,13 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Options, tol, abs_tol, max_force_evals, stall
                                    lbfgs_max_restarts)
 }  // namespace minimise
 
+namespace md {
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Options, time_step, restitution, tangential_damping_ratio, drag,
+                                   kinetic_tol, residual_tol, max_steps, check_every)
+}  // namespace md
+
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DecompressionConfig, dim, n, mu, seed, phi_init, method, friction_method, kt_ratio, prep,
-                                   prep_range, prep_step, prep_max_evals, commit_interval, history, friction_solver,
+                                   prep_relaxation, md, prep_range, prep_step, prep_max_evals, commit_interval, history, friction_solver,
                                    resolution, first_step, max_step, step_fraction, unjammed_energy,
                                    fit_pressure_max, max_trials, minimiser)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PackingMeasures, phi, pressure, energy_per_particle, z, contacts,
@@ -93,6 +98,13 @@ DecompressionConfig config_from_json(const nlohmann::json& j, const std::string&
   if (j.is_object() && !j.contains("friction_solver")) {
     json with = j;
     with["friction_solver"] = "coulomb";
+    return config_from_json(with, source);
+  }
+  // Runs started before the quench existed never used its settings.
+  if (j.is_object() && (!j.contains("prep_relaxation") || !j.contains("md"))) {
+    json with = j;
+    if (!j.contains("prep_relaxation")) with["prep_relaxation"] = DecompressionConfig{}.prep_relaxation;
+    if (!j.contains("md")) with["md"] = DecompressionConfig{}.md;
     return config_from_json(with, source);
   }
   // Runs started before friction_method existed relaxed every state with one method.

@@ -26,8 +26,18 @@ bool DecompressionConfig::is_valid(std::string* why) const {
     return fail(fmt::format("phi-init must lie in (0, 1), got {}", phi_init));
   if (!(std::isfinite(kt_ratio) && kt_ratio >= 0.0))
     return fail(fmt::format("kt-ratio must be >= 0, got {}", kt_ratio));
-  if (prep != "frictionless" && prep != "frictional")
-    return fail(fmt::format("prep must be frictionless or frictional, got '{}'", prep));
+  if (prep != "frictionless" && prep != "frictional" && prep != "quench")
+    return fail(fmt::format("prep must be frictionless, frictional or quench, got '{}'", prep));
+  if (prep_relaxation != "md" && prep_relaxation != "minimiser")
+    return fail(fmt::format("prep relaxation must be md or minimiser, got '{}'", prep_relaxation));
+  if (prep == "quench" && prep_relaxation == "md") {
+    if (!md.is_valid(why)) return false;
+    const double bound = md::stability_bound(dim, 1.0, kt_ratio, mu > 0.0);
+    if (md.time_step >= bound)
+      return fail(fmt::format("md time step {} is at or above the stability bound {:.6g} of the "
+                              "stiffest contact (2 / omega_max)",
+                              md.time_step, bound));
+  }
   if (friction_solver != "coulomb" && friction_solver != "passes")
     return fail(fmt::format("friction solver must be coulomb or passes, got '{}'", friction_solver));
   if (mu > 0.0 && friction_solver == "coulomb" && friction_method != minimise::Method::Fire &&
@@ -279,11 +289,36 @@ Relaxation<D> compress_with_friction(const DecompressionConfig& config, Packing<
   return r;
 }
 
+// The quench: the random start at phi_init relaxed with friction on from its first
+// evaluation, every contact carrying a spring from its first touch. With prep_relaxation md
+// damped granular MD relaxes it first (a dynamical event, as in the published protocol) and
+// the minimiser then balances what MD left, springs included, to the stopping rule.
+template <int D>
+Relaxation<D> quench(const DecompressionConfig& config, Packing<D> start, long& force_evals,
+                     double& seconds, const QuenchCallback& on_quench) {
+  if (config.prep_relaxation == "md") {
+    const md::Callback md_progress = [&](const md::Progress& p) {
+      if (on_quench) on_quench(p, nullptr);
+      return true;
+    };
+    const md::Summary s = md::run(start, config.md, md_progress);
+    seconds += s.wall_seconds;
+    if (on_quench) on_quench(s.last, &s);
+  }
+  DecompressionConfig final_relaxation = config;
+  final_relaxation.minimiser.max_force_evals = prep_final_budget_factor * config.minimiser.max_force_evals;
+  Relaxation<D> r = relax(std::move(start), final_relaxation, true, Remedies{true, true});
+  force_evals += r.summary.force_evals;
+  seconds += r.seconds;
+  return r;
+}
+
 }  // namespace
 
 template <int D>
 DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config,
-                                               const CompressionCallback& on_step) {
+                                               const CompressionCallback& on_step,
+                                               const QuenchCallback& on_quench) {
   auto start = random_packing<D>(default_diameters<D>(config.n), config.phi_init, config.seed);
   start.mu = config.mu;
   start.kt = config.kt_ratio * start.kn;
@@ -293,8 +328,10 @@ DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config
   // every spring at zero, so it needs no further relaxation.
   Relaxation<D> r = config.prep == "frictional"
                         ? compress_with_friction(config, std::move(start), force_evals, seconds, on_step)
+                    : config.prep == "quench"
+                        ? quench(config, std::move(start), force_evals, seconds, on_quench)
                         : relax(std::move(start), config, false);
-  if (config.prep != "frictional") {
+  if (config.prep == "frictionless") {
     force_evals = r.summary.force_evals;
     seconds = r.seconds;
   }
@@ -391,8 +428,8 @@ DecompressionResult decompression_result(const DecompressionConfig& config,
 }
 
 #define LOOSEPACK_INSTANTIATE(D)                                                              \
-  template DecompressionProgress<D> prepare_decompression<D>(const DecompressionConfig&,      \
-                                                             const CompressionCallback&);     \
+  template DecompressionProgress<D> prepare_decompression<D>(                                  \
+      const DecompressionConfig&, const CompressionCallback&, const QuenchCallback&);            \
   template void continue_decompression<D>(const DecompressionConfig&, DecompressionProgress<D>&, \
                                           const DecompressionHooks<D>&);                      \
   template DecompressionResult decompression_result<D>(const DecompressionConfig&,            \

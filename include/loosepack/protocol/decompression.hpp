@@ -11,6 +11,7 @@
 #include "loosepack/analysis/measure.hpp"
 #include "loosepack/core/errors.hpp"
 #include "loosepack/core/packing.hpp"
+#include "loosepack/md/granular_md.hpp"
 #include "loosepack/minimise/options.hpp"
 #include "loosepack/protocol/jamming_point.hpp"
 
@@ -46,7 +47,14 @@ struct DecompressionConfig {
   // Coulomb law cycles near the frictional jamming point (README, "Friction").
   minimise::Method friction_method = minimise::Method::Cg;
   double kt_ratio = 1.0;
-  std::string prep = "frictionless";  // friction during the compression: frictionless, frictional
+  // The preparation: frictionless (the random start at phi_init relaxed without friction),
+  // frictional (a compression with friction from phi_init - prep_range in steps) or quench
+  // (the random start at phi_init relaxed with friction on from its first evaluation).
+  std::string prep = "frictionless";
+  // How the quench relaxes: md (damped granular MD, then balanced by the minimiser) or
+  // minimiser (the frictional relaxation alone).
+  std::string prep_relaxation = "md";
+  md::Options md;
   // The frictional compression starts prep_range below phi_init, in steps of prep_step.
   double prep_range = 0.15;
   double prep_step = 5e-3;
@@ -143,6 +151,8 @@ struct DecompressionHooks {
 // Called after each step of a frictional compression with the state reached, the summary of
 // the step's relaxation and the force evaluations of the preparation so far.
 using CompressionCallback = std::function<void(const PackingMeasures&, const minimise::Summary&, long)>;
+// Sees the quench's MD every md.check_every steps, and its summary at the end (final set).
+using QuenchCallback = std::function<void(const md::Progress&, const md::Summary* final)>;
 
 // A preparation whose state at phi_init did not balance; carries that state (springs
 // committed) so that it can be inspected or relaxed further.
@@ -158,7 +168,8 @@ struct PreparationUnconverged : RunError {
 // jammed.
 template <int D>
 DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config,
-                                               const CompressionCallback& on_step = {});
+                                               const CompressionCallback& on_step = {},
+                                               const QuenchCallback& on_quench = {});
 
 // Continues from progress until the step falls below the resolution.
 template <int D>
