@@ -465,4 +465,30 @@ TEST_CASE("the frictional solver is saved with the config; configs written befor
   CHECK_THROWS_WITH(config_from_json(j), Catch::Contains("needs an energy"));
 }
 
+TEST_CASE("the quench's settings are saved with the config; configs written before them read "
+          "as the defaults", "[friction][protocol][io][md]") {
+  DecompressionConfig config;
+  config.mu = 1.0;
+  config.prep = "quench";
+  config.prep_relaxation = "minimiser";
+  config.md.drag = 2e-3;
+  config.md.restitution = 0.3;
+  auto j = config_to_json(config);
+  const auto back = config_from_json(j);
+  CHECK(back.prep == "quench");
+  CHECK(back.prep_relaxation == "minimiser");
+  CHECK(back.md.drag == 2e-3);
+  CHECK(back.md.restitution == 0.3);
+  j.erase("prep_relaxation");
+  j.erase("md");
+  j["prep"] = "frictional";
+  const auto old = config_from_json(j);
+  CHECK(old.prep_relaxation == DecompressionConfig{}.prep_relaxation);
+  CHECK(old.md.drag == md::Options{}.drag);
+  j = config_to_json(config);
+  j["md"]["time_step"] = 10.0;
+  j["prep_relaxation"] = "md";
+  CHECK_THROWS_WITH(config_from_json(j), Catch::Contains("stability bound"));
+}
+
 }  // namespace loosepack
