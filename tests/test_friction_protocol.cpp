@@ -408,18 +408,22 @@ TEST_CASE("2D N = 1024, mu = 0.01, seed 1: the preparation balances with the sta
 
 namespace loosepack {
 
-TEST_CASE("2D N = 1024, mu = 0.001, seed 1: FIRE and damped dynamics stall in the preparation, "
-          "committing the springs finishes it", "[friction][protocol][validation]") {
-  // The defaults of `loosepack decompress --dim 2 --mu 0.001 --prep frictional`. Without
-  // the commit this preparation fails: a chain of six particles keeps the residual at
-  // 1.2e-5, with FIRE alone too (4e6 evaluations).
+TEST_CASE("2D N = 1024, mu = 0.001, seed 1: the frictional preparation on the Coulomb law "
+          "converges, committing its springs where FIRE and damped dynamics stall",
+          "[friction][protocol][validation]") {
+  // The defaults of `loosepack decompress --dim 2 --mu 0.001 --prep frictional`, with FIRE
+  // on the Coulomb law. With the round-off floor at 8 eps k_n L this preparation stalled in
+  // FIRE and damped dynamics and needed a commit (a chain of six particles held the residual
+  // at 1.2e-5, FIRE alone too over 4e6 evaluations); at 16 eps k_n L its compression
+  // follows another path and FIRE balances it without one. The commit itself is forced in
+  // "where damped dynamics stalls too, the preparation commits its springs and relaxes
+  // again"; here the preparation must converge and balance, whichever remedy it takes.
   auto config = test::frictional_config(2, 1024, 0.001, 1);
   test::use_coulomb_fire(config);
   config.prep = "frictional";
   config.commit_interval = 0;  // so that every commit follows a stall of both methods
   const auto [progress, last] = prepare_and_report<2>(config);
-  INFO(last.brief_report());
-  CHECK(last.spring_commits >= 1);
+  INFO(last.brief_report() << ", " << last.spring_commits << " spring commits");
   REQUIRE(last.converged());
   test::check_frictional_state(progress.jammed, config.minimiser);
 }
