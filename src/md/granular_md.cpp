@@ -61,6 +61,14 @@ double stability_bound(int dim, double kn, double kt, bool frictional) {
   return 2.0 / std::sqrt(omega2);
 }
 
+std::string time_step_error(const Options& options, int dim, double kn, double kt, bool frictional) {
+  const double bound = stability_bound(dim, kn, kt, frictional);
+  if (options.time_step < bound) return {};
+  return fmt::format("md time step {} is at or above the stability bound {:.6g} of the stiffest "
+                     "contact (2 / omega_max)",
+                     options.time_step, bound);
+}
+
 template <int D>
 struct Integrator<D>::Impl {
   Box<D> box;
@@ -205,12 +213,10 @@ Integrator<D>::Integrator(const Packing<D>& packing, const Options& options) : i
   m.kn = packing.kn;
   m.kt = packing.kt;
   m.mu = packing.mu;
-  const double bound = stability_bound(D, m.kn, m.kt, m.frictional);
-  m.dt = options.time_step > 0.0 ? options.time_step : stable_time_step_fraction * bound;
-  if (m.dt >= bound)
-    throw InputError(fmt::format("MD time step {} is at or above the stability bound {:.6g} of the "
-                                 "stiffest contact (2 / omega_max)",
-                                 m.dt, bound));
+  if (const std::string error = time_step_error(options, D, m.kn, m.kt, m.frictional); !error.empty())
+    throw InputError(error);
+  m.dt = options.time_step > 0.0 ? options.time_step
+                                 : stable_time_step_fraction * stability_bound(D, m.kn, m.kt, m.frictional);
   m.gamma_n = normal_damping(m.kn, options.restitution);
   m.gamma_t = options.tangential_damping_ratio * m.gamma_n;
   m.drag = options.drag;

@@ -32,11 +32,9 @@ bool DecompressionConfig::is_valid(std::string* why) const {
     return fail(fmt::format("prep relaxation must be md or minimiser, got '{}'", prep_relaxation));
   if (prep == "quench" && prep_relaxation == "md") {
     if (!md.is_valid(why)) return false;
-    const double bound = md::stability_bound(dim, 1.0, kt_ratio, mu > 0.0);
-    if (md.time_step >= bound)
-      return fail(fmt::format("md time step {} is at or above the stability bound {:.6g} of the "
-                              "stiffest contact (2 / omega_max)",
-                              md.time_step, bound));
+    // k_n = 1: the units of every scene.
+    if (const std::string error = md::time_step_error(md, dim, 1.0, kt_ratio, mu > 0.0); !error.empty())
+      return fail(error);
   }
   if (friction_solver != "coulomb" && friction_solver != "passes")
     return fail(fmt::format("friction solver must be coulomb or passes, got '{}'", friction_solver));

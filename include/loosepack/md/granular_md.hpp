@@ -53,6 +53,9 @@ double normal_damping(double kn, double restitution);
 // + 1/m_j + R_i^2/I_i + R_j^2/I_j)), independent of the radii.
 double stability_bound(int dim, double kn, double kt, bool frictional);
 
+// Empty if the options' time step (0: the default) is below that bound, else why not.
+std::string time_step_error(const Options& options, int dim, double kn, double kt, bool frictional);
+
 struct Progress {
   long step = 0;
   double time = 0.0;
