@@ -27,10 +27,14 @@ struct RandomArgs {
 
 template <int D>
 void write_random(const RandomArgs& a) {
-  Packing<D> p = random_packing<D>(default_diameters<D>(a.n), a.phi, a.seed);
-  p.mu = a.mu;
-  p.kt = a.kt_ratio * p.kn;
-  write_packing_state(a.out, p);
+  DecompressionConfig c;
+  c.dim = D;
+  c.n = a.n;
+  c.phi_init = a.phi;
+  c.seed = a.seed;
+  c.mu = a.mu;
+  c.kt_ratio = a.kt_ratio;
+  write_packing_state(a.out, random_start<D>(c));
 }
 }  // namespace
 

@@ -121,6 +121,16 @@ struct Integrator<D>::Impl {
     x_at_build = x;
   }
 
+  double kinetic_energy() const {
+    double kinetic = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      kinetic += 0.5 * unit_mass * v[u].squaredNorm();
+      if (frictional) kinetic += 0.5 * inertia[u] * w[u].squaredNorm();
+    }
+    return kinetic;
+  }
+
   bool list_stale() const {
     double largest = 0.0;
     for (int i = 0; i < n; ++i)
@@ -263,20 +273,16 @@ template <int D>
 Progress Integrator<D>::measure() const {
   const Impl& m = *impl_;
   Progress p;
-  double kinetic = 0.0, largest = 0.0;
+  double largest = 0.0;
   for (int i = 0; i < m.n; ++i) {
     const auto u = static_cast<std::size_t>(i);
-    kinetic += 0.5 * unit_mass * m.v[u].squaredNorm();
     double block = (m.force[u] - m.external[u]).squaredNorm();
-    if (m.frictional) {
-      kinetic += 0.5 * m.inertia[u] * m.w[u].squaredNorm();
-      block += (m.torque[u] / m.radius[u]).squaredNorm();
-    }
+    if (m.frictional) block += (m.torque[u] / m.radius[u]).squaredNorm();
     largest = std::max(largest, block);
   }
   p.step = m.steps;
   p.time = m.steps * m.dt;
-  p.kinetic_per_particle = kinetic / m.n;
+  p.kinetic_per_particle = m.kinetic_energy() / m.n;
   p.elastic_per_particle = m.elastic / m.n;
   const double mean_fn = m.contacts > 0 ? m.normal_force_sum / m.contacts : 0.0;
   p.residual = mean_fn > 0.0 ? std::sqrt(largest) / mean_fn : 0.0;
@@ -287,14 +293,7 @@ Progress Integrator<D>::measure() const {
 
 template <int D>
 double Integrator<D>::total_energy() const {
-  const Impl& m = *impl_;
-  double kinetic = 0.0;
-  for (int i = 0; i < m.n; ++i) {
-    const auto u = static_cast<std::size_t>(i);
-    kinetic += 0.5 * unit_mass * m.v[u].squaredNorm();
-    if (m.frictional) kinetic += 0.5 * m.inertia[u] * m.w[u].squaredNorm();
-  }
-  return kinetic + m.elastic;
+  return impl_->kinetic_energy() + impl_->elastic;
 }
 
 template <int D>

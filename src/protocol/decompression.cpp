@@ -314,12 +314,18 @@ Relaxation<D> quench(const DecompressionConfig& config, Packing<D> start, long& 
 }  // namespace
 
 template <int D>
-DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config,
-                                               const CompressionCallback& on_step,
-                                               const QuenchCallback& on_quench) {
+Packing<D> random_start(const DecompressionConfig& config) {
   auto start = random_packing<D>(default_diameters<D>(config.n), config.phi_init, config.seed);
   start.mu = config.mu;
   start.kt = config.kt_ratio * start.kn;
+  return start;
+}
+
+template <int D>
+DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config,
+                                               const CompressionCallback& on_step,
+                                               const QuenchCallback& on_quench) {
+  auto start = random_start<D>(config);
   long force_evals = 0;
   double seconds = 0.0;
   // Friction is switched on after a frictionless preparation: that state balances with
@@ -426,6 +432,7 @@ DecompressionResult decompression_result(const DecompressionConfig& config,
 }
 
 #define LOOSEPACK_INSTANTIATE(D)                                                              \
+  template Packing<D> random_start<D>(const DecompressionConfig&);                             \
   template DecompressionProgress<D> prepare_decompression<D>(                                  \
       const DecompressionConfig&, const CompressionCallback&, const QuenchCallback&);            \
   template void continue_decompression<D>(const DecompressionConfig&, DecompressionProgress<D>&, \

@@ -163,6 +163,11 @@ struct PreparationUnconverged : RunError {
   Packing<D> state;
 };
 
+// The random start of a run: the default diameters of config.n particles at phi_init,
+// seeded by config.seed, with the run's mu and k_t (what `loosepack random` writes).
+template <int D>
+Packing<D> random_start(const DecompressionConfig& config);
+
 // The relaxed random start at phi_init: the first accepted state. Throws
 // PreparationUnconverged if its minimisation does not converge, RunError if the state is not
 // jammed.
