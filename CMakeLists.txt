@@ -35,6 +35,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 add_library(loosepack_core
   src/core/packing.cpp
   src/core/memory_limit.cpp
+  src/core/size_distribution.cpp
   src/neighbor/verlet_list.cpp
   src/energy/system.cpp
   src/energy/energy_anchor.cpp
@@ -124,6 +125,7 @@ add_executable(loosepack
   src/cli/aggregate.cpp
   src/cli/figures.cpp
   src/cli/validators.cpp
+  src/cli/size_options.cpp
   src/cli/run_folder.cpp
 )
 target_link_libraries(loosepack PRIVATE loosepack_core CLI11::CLI11)

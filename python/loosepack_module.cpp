@@ -24,6 +24,7 @@
 #include "loosepack/core/errors.hpp"
 #include "loosepack/core/memory_limit.hpp"
 #include "loosepack/core/packing.hpp"
+#include "loosepack/core/size_distribution.hpp"
 #include "loosepack/io/atomic_file.hpp"
 #include "loosepack/io/imported_scene.hpp"
 #include "loosepack/io/lammps_data.hpp"
@@ -201,6 +202,50 @@ void check_signals() {
   if (PyErr_CheckSignals() != 0) throw py::error_already_set();
 }
 
+// ---- Size distributions: dist and diameters as the CLI's --dist and --diameters.
+
+struct SizeArgs {
+  std::string spec = "default";  // the config's size_distribution
+  std::optional<std::vector<double>> listed;  // diameters given as an array
+  std::optional<long long> count;             // of a file or an array
+};
+
+SizeArgs size_args(const std::string& dist, const py::object& diameters, bool allow_array) {
+  SizeArgs a;
+  a.spec = dist;
+  if (diameters.is_none()) return a;
+  if (dist != "default") throw InputError("--dist and --diameters exclude each other: give one");
+  if (py::isinstance<py::str>(diameters) || py::hasattr(diameters, "__fspath__")) {
+    const std::string path = py::module_::import("os").attr("fspath")(diameters).cast<std::string>();
+    a.count = static_cast<long long>(read_diameters_file(path).size());
+    a.spec = "file:" + fs::absolute(path).lexically_normal().string();
+    return a;
+  }
+  if (!allow_array)
+    throw InputError("diameters: give the path of a file of diameters; for an array, pass "
+                     "start=random_state(..., diameters=array)");
+  const auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(diameters);
+  if (!array || array.ndim() != 1)
+    throw InputError("diameters must be a path or a one-dimensional array of diameters");
+  const auto d = array.unchecked<1>();
+  a.listed.emplace();
+  for (py::ssize_t i = 0; i < d.shape(0); ++i) {
+    if (!(std::isfinite(d(i)) && d(i) > 0.0))
+      throw InputError(fmt::format("diameters[{}] is {}, expected a finite number > 0", i, d(i)));
+    a.listed->push_back(d(i));
+  }
+  a.count = static_cast<long long>(a.listed->size());
+  a.spec = "given";
+  return a;
+}
+
+// n of a call: the count of its diameters, which n, when given, must equal.
+long long particle_count_of(std::optional<long long> n, const SizeArgs& sizes) {
+  if (sizes.count && n && *n != *sizes.count)
+    throw InputError(fmt::format("diameters holds {} diameters, but n is {}", *sizes.count, *n));
+  return sizes.count ? *sizes.count : n.value_or(1024);
+}
+
 // ---- relax
 
 py::tuple relax(const State& state, const std::string& minimiser, double tol, double abs_tol, long max_evals,
@@ -354,21 +399,26 @@ py::tuple decompress(std::optional<int> dim, std::optional<long long> n, double 
                      double max_step, double prep_step, long prep_max_evals, std::optional<double> resolution,
                      std::optional<double> md_time_step, double md_restitution, double md_drag,
                      double md_kinetic_tol, double md_residual_tol, long md_max_steps,
-                     std::optional<std::string> out, py::object progress, std::optional<State> start) {
+                     std::optional<std::string> out, py::object progress, std::optional<State> start,
+                     const std::string& dist, const py::object& diameters) {
   if (seed.cast<py::object>() < py::int_(0) || seed.cast<py::object>() > py::int_(UINT64_MAX))
     throw InputError(fmt::format("--seed: expected a whole number in [0, 2^64 - 1], got '{}'",
                                  py::str(seed).cast<std::string>()));
   DecompressionConfig c;
+  const SizeArgs sizes = size_args(dist, diameters, false);
   if (start) {
     const int d = start->dim();
     const int size = visit(*start, [](const auto& p) { return p.size(); });
     if (dim && *dim != d) throw InputError(fmt::format("dim {}: the start is a {}D state", *dim, d));
     if (n && *n != size) throw InputError(fmt::format("n {}: the start has {} particles", *n, size));
+    if (dist != "default" || !diameters.is_none())
+      throw InputError("dist and diameters: a start brings its own diameters");
     dim = d;
     n = size;
   }
   c.dim = dim.value_or(3);
-  const long long count = n.value_or(1024);
+  c.size_distribution = start ? "given" : sizes.spec;
+  const long long count = particle_count_of(n, sizes);
   if (count < 2) throw InputError(fmt::format("n must be at least 2, got {}", count));
   if (count > max_particles)
     throw InputError(fmt::format("n must be at most {} (int indices of the neighbour list), got {}",
@@ -409,6 +459,7 @@ py::tuple decompress(std::optional<int> dim, std::optional<long long> n, double 
   std::string why;
   if (!c.is_valid(&why)) throw InputError(why);
   require_decompression_resources(c);
+  if (!start) start_diameters(c);  // refused before the output folder is made
 
   std::optional<fs::path> dir;
   if (out) {
@@ -553,29 +604,49 @@ Write the state atomically, the format by the extension: .json, .data/.lmp (LAMM
 
   m.def(
       "random_state",
-      [](int dim, long long n, std::optional<double> phi, py::int_ seed, double mu, double kt_ratio) {
+      [](int dim, std::optional<long long> n, std::optional<double> phi, py::int_ seed, double mu,
+         double kt_ratio, const std::string& dist, const py::object& diameters) {
         if (seed.cast<py::object>() < py::int_(0) || seed.cast<py::object>() > py::int_(UINT64_MAX))
           throw InputError(fmt::format("--seed: expected a whole number in [0, 2^64 - 1], got '{}'",
                                        py::str(seed).cast<std::string>()));
-        const DecompressionConfig c =
-            random_start_config(dim, n, phi, seed.cast<std::uint64_t>(), mu, kt_ratio);
+        const SizeArgs sizes = size_args(dist, diameters, true);
+        DecompressionConfig c = random_start_config(dim, particle_count_of(n, sizes), phi,
+                                                    seed.cast<std::uint64_t>(), mu, kt_ratio);
+        c.size_distribution = sizes.spec;
         State s;
-        if (dim == 2) s.packing = random_start<2>(c);
-        else s.packing = random_start<3>(c);
+        const auto made = [&](auto tag) {
+          constexpr int D = decltype(tag)::value;
+          if (!sizes.listed) return random_start<D>(c);
+          // An array: placed as a file of the same diameters would be.
+          require_diameters_fit(*sizes.listed, D, c.phi_init, "diameters");
+          auto p = random_packing<D>(*sizes.listed, c.phi_init, c.seed);
+          p.mu = c.mu;
+          p.kt = c.kt_ratio * p.kn;
+          return p;
+        };
+        if (dim == 2) s.packing = made(std::integral_constant<int, 2>{});
+        else s.packing = made(std::integral_constant<int, 3>{});
         return s;
       },
-      py::arg("dim") = 3, py::arg("n") = 1024, py::arg("phi") = py::none(), py::arg("seed") = 1,
-      py::arg("mu") = 0.0, py::arg("kt_ratio") = 1.0,
-      R"(random_state(dim=3, n=1024, phi=None, seed=1, mu=0.0, kt_ratio=1.0) -> State
+      py::arg("dim") = 3, py::arg("n") = py::none(), py::arg("phi") = py::none(), py::arg("seed") = 1,
+      py::arg("mu") = 0.0, py::arg("kt_ratio") = 1.0, py::arg("dist") = "default",
+      py::arg("diameters") = py::none(),
+      R"(random_state(dim=3, n=None, phi=None, seed=1, mu=0.0, kt_ratio=1.0, dist="default",
+             diameters=None) -> State
 
 The random start of a decompression (decompress's scene, seed and phi-init), bit for bit
 what `loosepack random` writes.
-  dim       Dimension, 2 or 3
-  n         Number of particles
-  phi       Packing fraction (default: decompress's phi-init, 0.65 in 3D, 0.86 in 2D)
-  seed      Random seed, as decompress --seed
-  mu        Friction coefficient written into the state
-  kt_ratio  k_t / k_n written into the state)");
+  dim        Dimension, 2 or 3
+  n          Number of particles (default 1024, or the count of diameters)
+  phi        Packing fraction (default: decompress's phi-init, 0.65 in 3D, 0.86 in 2D)
+  seed       Random seed, as decompress --seed
+  mu         Friction coefficient written into the state
+  kt_ratio   k_t / k_n written into the state
+  dist       Diameters: default (3D d = 1; 2D 50:50 d = 1 and 1.4), mono,
+             bidisperse:RATIO[:FRACTION], uniform:MIN:MAX or lognormal:MEAN:SIGMA (mean
+             diameter, standard deviation of ln d), drawn from the seed
+  diameters  The diameters themselves: a path to a file of them, one a line, or an array
+             (excludes dist); positions as from a file of the same diameters)");
 
   m.def("relax", &relax, py::arg("state"), py::arg("minimiser") = "fire", py::arg("tol") = 1e-9,
         py::arg("abs_tol") = 1e-14, py::arg("max_evals") = 2'000'000L, py::arg("max_move") = 0.1,
@@ -610,13 +681,15 @@ Releases the GIL; Ctrl-C stops the minimiser and raises KeyboardInterrupt.)");
         py::arg("prep_max_evals") = 20'000L, py::arg("resolution") = py::none(), py::arg("md_time_step") = py::none(),
         py::arg("md_restitution") = 0.0, py::arg("md_drag") = 1e-3, py::arg("md_kinetic_tol") = 1e-6,
         py::arg("md_residual_tol") = 1e-3, py::arg("md_max_steps") = 2'000'000L, py::arg("out") = py::none(),
-        py::arg("progress") = py::none(), py::arg("start") = py::none(),
+        py::arg("progress") = py::none(), py::arg("start") = py::none(), py::arg("dist") = "default",
+        py::arg("diameters") = py::none(),
         R"(decompress(*, dim=3, n=1024, mu=0.0, seed=1, phi_init=None, prep="frictionless",
            prep_relaxation="md", history="static", minimiser=None, kt_ratio=1.0, tol=1e-9,
            max_evals=None, stall_window=None, commit_interval=None, friction_solver=None,
            max_step=5e-3, prep_step=5e-3, prep_max_evals=20000, resolution=None,
            md_time_step=None, md_restitution=0.0, md_drag=1e-3, md_kinetic_tol=1e-6,
-           md_residual_tol=1e-3, md_max_steps=2000000, out=None, progress=None, start=None)
+           md_residual_tol=1e-3, md_max_steps=2000000, out=None, progress=None, start=None,
+           dist="default", diameters=None)
   -> (summary, trace)
 
 Find the jamming point of a random packing by decompression (`loosepack decompress`).
@@ -624,9 +697,15 @@ Returns the summary (the dict of summary.json, rigidity included) and the trace 
 numpy arrays, the columns of trace.csv). A run that ends unbracketed has
 summary["converged"] False; a preparation that fails raises RuntimeError.
   dim              Dimension, 2 or 3 (default 3, or the start's)
-  n                Number of particles (default 1024, or the start's)
+  n                Number of particles (default 1024, or the start's, or the count of
+                   diameters)
   mu               Friction coefficient
   seed             Random seed of the initial positions
+  dist             Diameters of the random start: default (3D d = 1; 2D 50:50 d = 1 and
+                   1.4), mono, bidisperse:RATIO[:FRACTION], uniform:MIN:MAX or
+                   lognormal:MEAN:SIGMA (mean diameter, standard deviation of ln d)
+  diameters        Path to a file of the start's diameters, one a line (excludes dist);
+                   for an array, pass start=random_state(..., diameters=array)
   phi_init         Packing fraction of the over-compressed start (default 0.65 in 3D, 0.86
                    in 2D; with start, the start's)
   prep             Preparation: frictionless (the random start relaxed without friction),
@@ -669,7 +748,7 @@ summary["converged"] False; a preparation that fails raises RuntimeError.
                    run and propagates
   start            A State to start from instead of the random one (its positions,
                    diameters and box; mu and kt_ratio of this call; rescaled to phi_init if
-                   given)
+                   given); the summary's size_distribution is then "given")
 Releases the GIL; Ctrl-C (checked at each trial and preparation step) stops the run and
 raises KeyboardInterrupt.)");
 

@@ -144,4 +144,15 @@ for r in rows:
 sys.exit(not ok)
 EOF
 
+# A sweep of another size distribution passes it to every run; aggregating its runs with
+# the default ones of the same scene is refused, naming both.
+"$bin" sweep --mu 0 --seeds 1 --scenes 2d-n32 --dist uniform:0.9:1.1 --out "$work/poly" --quiet >/dev/null 2>&1 \
+  && pass || fail "sweep --dist"
+grep -q '"size_distribution": "uniform:0.9:1.1"' "$work/poly/2d-n32-mu0-quench-static-seed1/summary.json" \
+  && pass || fail "the sweep's run does not carry --dist"
+"$bin" aggregate "$work/poly" "$work/sweep" --out "$work/agg4" --no-plots >/dev/null 2>"$work/err"
+[ $? -eq 2 ] && grep -q "size distribution uniform:0.9:1.1" "$work/err" && grep -q "(default)" "$work/err" \
+  && pass || fail "runs of two size distributions aggregated together: $(cat "$work/err")"
+"$bin" aggregate "$work/poly" --out "$work/agg5" --no-plots >/dev/null 2>&1 && pass || fail "aggregate of the --dist sweep"
+
 finish cli_sweep

@@ -128,4 +128,31 @@ expect 0 "" -- analyse "$work/triangle.json" --json "$work/triangle-rigidity.jso
 grep -q '"floppy_modes": 1,' "$work/triangle-rigidity.json" && pass || fail "frictional triangle: floppy modes"
 grep -q '"constraints": 6,' "$work/triangle-rigidity.json" && pass || fail "frictional triangle: constraints"
 
+# Size distributions: the defaults spelt out are the default start byte for byte; a file
+# of diameters is the start's, in its order; a run carries its distribution and a
+# --continue with another is refused.
+expect 0 "" -- random --dim 2 --n 64 --out "$work/rdef.json"
+expect 0 "" -- random --dim 2 --n 64 --dist bidisperse:1.4:0.5 --out "$work/rbi.json"
+cmp -s "$work/rdef.json" "$work/rbi.json" && pass || fail "random --dist bidisperse:1.4 differs from the 2D default"
+expect 0 "" -- random --dim 3 --n 64 --out "$work/rdef3.json"
+expect 0 "" -- random --dim 3 --n 64 --dist mono --out "$work/rmono.json"
+cmp -s "$work/rdef3.json" "$work/rmono.json" && pass || fail "random --dist mono differs from the 3D default"
+python3 -c "
+import random; random.seed(4)
+print('# diameters'); [print(repr(random.uniform(0.8, 1.25))) for _ in range(300)]" >"$work/d300.txt"
+expect 0 "" -- random --dim 3 --diameters "$work/d300.txt" --out "$work/rfile.json"
+python3 - "$work/d300.txt" "$work/rfile.json" <<'PY' && pass || fail "random --diameters does not give the file's diameters"
+import json, sys
+listed = [float(l) for l in open(sys.argv[1]) if not l.startswith("#")]
+state = json.load(open(sys.argv[2]))
+sys.exit(not (state["diameters"] == listed and len(state["positions"]) == 300))
+PY
+expect 0 "" -- decompress --dim 2 --n 64 --dist lognormal:1:0.1 --out "$work/poly" --quiet
+grep -q '"size_distribution": "lognormal:1:0.1"' "$work/poly/summary.json" && pass || fail "summary lacks the distribution"
+grep -q '"verdict": "isostatic"' "$work/poly/summary.json" && pass || fail "polydisperse run not isostatic"
+expect 2 'holds a run with size_distribution = "lognormal:1:0.1", not "lognormal:1:0.2"' -- \
+  decompress --dim 2 --n 64 --dist lognormal:1:0.2 --out "$work/poly" --continue --quiet
+expect 0 "has finished" -- decompress --dim 2 --n 64 --dist lognormal:1:0.1 --out "$work/poly" --continue
+expect 2 "do not pass --dist" -- decompress --resume "$work/poly" --dist mono
+
 finish cli_test

@@ -21,6 +21,7 @@
 #include "loosepack/protocol/checkpoint.hpp"
 #include "loosepack/protocol/run_outputs.hpp"
 #include "run_folder.hpp"
+#include "size_options.hpp"
 #include "validators.hpp"
 
 namespace loosepack::cli {
@@ -34,6 +35,7 @@ struct DecompressArgs {
   std::string out;
   std::string resume;
   std::string dump;
+  SizeOptions sizes;
   bool continue_run = false;
   bool quiet = false;
 };
@@ -45,12 +47,14 @@ void require_same_settings(const DecompressionConfig& config, const fs::path& ch
   const auto saved = read_json_file(checkpoint);
   if (!saved.contains("config"))
     throw InputError(fmt::format("{}: malformed checkpoint: no config", checkpoint.string()));
+  // Read as a resume reads it: settings that older runs lack take the value they ran with.
+  const nlohmann::json held = config_to_json(config_from_json(saved["config"], checkpoint.string()));
   const nlohmann::json asked = config_to_json(config);
   for (const auto& [key, value] : asked.items())
-    if (!saved["config"].contains(key) || saved["config"][key] != value)
+    if (!held.contains(key) || held[key] != value)
       throw InputError(fmt::format("--continue: {} holds a run with {} = {}, not {}",
                                    checkpoint.parent_path().string(), key,
-                                   saved["config"].value(key, nlohmann::json()).dump(), value.dump()));
+                                   held.value(key, nlohmann::json()).dump(), value.dump()));
 }
 
 // A finished run is not run again: its exit status is read from its summary.
@@ -283,6 +287,7 @@ Command add_decompress(CLI::App& app) {
   sub->add_option("--seed", c.seed, "Random seed of the initial positions")
       ->capture_default_str()
       ->check(seed_value());
+  add_size_options(sub, args->sizes);
   sub->add_option("--phi-init", c.phi_init, "Packing fraction of the over-compressed start (default 0.65 in 3D, 0.86 in 2D)");
   sub->add_option("--prep", c.prep,
                   "Preparation: frictionless (the random start relaxed without friction), "
@@ -357,7 +362,8 @@ Command add_decompress(CLI::App& app) {
     if (a.continue_run && a.out.empty())
       throw InputError("--continue needs --out: the folder of the run to continue or start");
     if (resuming) {
-      for (const char* flag : {"--dim", "--n", "--mu", "--seed", "--phi-init", "--prep", "--prep-relaxation",
+      for (const char* flag : {"--dim", "--n", "--mu", "--seed", "--dist", "--diameters", "--phi-init", "--prep",
+                               "--prep-relaxation",
                                "--md-time-step", "--md-restitution", "--md-drag", "--md-kinetic-tol",
                                "--md-residual-tol", "--md-max-steps", "--history",
                                "--minimiser", "--kt-ratio", "--tol", "--max-evals", "--stall-window",
@@ -385,6 +391,7 @@ Command add_decompress(CLI::App& app) {
       dump = resumed_dump(a.dump, dir);
       if (!dump.file.empty()) ensure_writable_file(dump.file, "--dump");
     } else {
+      apply_size_options(sub, a.sizes, config);
       GivenSettings given;
       if (sub->count("--minimiser") > 0) given.minimiser = decompression_minimiser(a.minimiser);
       else decompression_minimiser(a.minimiser);  // the default, checked all the same
@@ -398,6 +405,8 @@ Command add_decompress(CLI::App& app) {
       std::string why;
       if (!config.is_valid(&why)) throw InputError(why);
       require_decompression_resources(config);
+      // A run to continue has drawn its start already.
+      if (a.out.empty() || !fs::exists(fs::path(a.out) / "checkpoint.json")) check_start_diameters(config);
       if (a.out.empty()) {
         dir = fresh_folder(fs::path("runs") / fmt::format("{}d-n{}-mu{}-seed{}", config.dim, config.n,
                                                           mu_label(config.mu), config.seed));

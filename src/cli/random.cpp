@@ -14,6 +14,7 @@
 #include "loosepack/io/packing_output.hpp"
 #include "loosepack/protocol/decompression.hpp"
 #include "run_folder.hpp"
+#include "size_options.hpp"
 
 namespace loosepack::cli {
 
@@ -25,6 +26,7 @@ struct RandomArgs {
   double mu = 0.0;
   double kt_ratio = 1.0;
   std::uint64_t seed = 1;
+  SizeOptions sizes;
   std::string out;
 };
 
@@ -44,10 +46,13 @@ Command add_random(CLI::App& app) {
   sub->add_option("--mu", args->mu, "Friction coefficient written into the state")->capture_default_str();
   sub->add_option("--kt-ratio", args->kt_ratio, "k_t / k_n written into the state")->capture_default_str();
   sub->add_option("--seed", args->seed, "Random seed, as decompress --seed")->capture_default_str()->check(seed_value());
+  add_size_options(sub, args->sizes);
   sub->add_option("--out", args->out, "Output state (loosepack-state/1 JSON)")->required();
-  auto run_it = [args]() -> int {
+  auto run_it = [args, sub]() -> int {
     const RandomArgs& a = *args;
-    const DecompressionConfig c = random_start_config(a.dim, a.n, a.phi, a.seed, a.mu, a.kt_ratio);
+    DecompressionConfig c = random_start_config(a.dim, a.n, a.phi, a.seed, a.mu, a.kt_ratio);
+    apply_size_options(sub, a.sizes, c);
+    check_start_diameters(c);
     ensure_writable_file(a.out, "--out");
     if (a.dim == 2)
       write_random<2>(a, c);

@@ -22,6 +22,7 @@
 #include "loosepack/sweep/plan.hpp"
 #include "loosepack/sweep/process_pool.hpp"
 #include "run_folder.hpp"
+#include "size_options.hpp"
 #include "validators.hpp"
 
 namespace loosepack::cli {
@@ -37,6 +38,7 @@ struct SweepArgs {
   std::vector<std::string> preps{"quench"};
   std::vector<std::string> histories{"static"};
   std::optional<long> commit_interval;
+  SizeOptions sizes;
   int jobs = 0;
   double record_every = 60.0;  // seconds between rewrites of sweep.json while runs are in flight
   std::string out = "runs/sweep";
@@ -44,8 +46,9 @@ struct SweepArgs {
   bool quiet = false;
 };
 
-sweep::Plan plan_of(const SweepArgs& a) {
+sweep::Plan plan_of(const SweepArgs& a, const CLI::App* sub) {
   sweep::Plan plan;
+  plan.size_distribution = size_distribution_of(sub, a.sizes);
   plan.mus = a.mus;
   if (!a.seed_list.empty()) {
     plan.seeds = a.seed_list;
@@ -73,9 +76,9 @@ std::string result_line(const sweep::Task& task, const sweep::JobResult& r) {
                      r.seconds);
 }
 
-int run_sweep(const SweepArgs& a) {
+int run_sweep(const SweepArgs& a, const CLI::App* sub) {
   // Absolute folders: task lines may run from another directory (Slurm, GNU parallel).
-  const auto tasks = sweep::tasks_of(plan_of(a), fs::absolute(a.out));
+  const auto tasks = sweep::tasks_of(plan_of(a, sub), fs::absolute(a.out));
   const std::string self = fs::read_symlink("/proc/self/exe").string();
   if (!a.tasks_file.empty()) {
     std::string lines;
@@ -166,7 +169,8 @@ Command add_sweep(CLI::App& app) {
       ->delimiter(',')
       ->check(seed_value())
       ->excludes("--seeds");
-  sub->add_option("--scenes", a.scenes, "Scenes: 3d-nN (monodisperse), 2d-nN (bidisperse 1:1.4)")->delimiter(',')->capture_default_str();
+  sub->add_option("--scenes", a.scenes, "Scenes: 3d-nN, 2d-nN (N particles of --dist; by default 3D monodisperse, 2D bidisperse 1:1.4)")->delimiter(',')->capture_default_str();
+  add_size_options(sub, a.sizes);
   sub->add_option("--prep", a.preps, "Preparations: quench (the random start relaxed with friction on by damped MD), frictional, frictionless")->delimiter(',')->capture_default_str();
   sub->add_option("--history", a.histories, "Histories: static, reset=K, none")->delimiter(',')->capture_default_str();
   sub->add_option("--commit-interval", a.commit_interval,
@@ -179,7 +183,7 @@ Command add_sweep(CLI::App& app) {
                   "Seconds between rewrites of sweep.json (its time record) while runs are in flight")
       ->capture_default_str();
   sub->add_flag("--quiet", a.quiet, "No line per run");
-  return {sub, [args]() { return run_sweep(*args); }};
+  return {sub, [args, sub]() { return run_sweep(*args, sub); }};
 }
 
 }  // namespace loosepack::cli

@@ -28,7 +28,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Options, time_step, restitution, tangential_d
                                    kinetic_tol, residual_tol, max_steps, check_every)
 }  // namespace md
 
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DecompressionConfig, dim, n, mu, seed, phi_init, method, friction_method, kt_ratio, prep,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DecompressionConfig, dim, n, mu, seed, phi_init, size_distribution, method, friction_method, kt_ratio, prep,
                                    prep_relaxation, md, prep_range, prep_step, prep_max_evals, commit_interval, history, friction_solver,
                                    resolution, first_step, max_step, step_fraction, unjammed_energy,
                                    fit_pressure_max, max_trials, minimiser)
@@ -105,6 +105,12 @@ DecompressionConfig config_from_json(const nlohmann::json& j, const std::string&
     json with = j;
     if (!j.contains("prep_relaxation")) with["prep_relaxation"] = DecompressionConfig{}.prep_relaxation;
     if (!j.contains("md")) with["md"] = DecompressionConfig{}.md;
+    return config_from_json(with, source);
+  }
+  // Runs started before size distributions existed had the default diameters.
+  if (j.is_object() && !j.contains("size_distribution")) {
+    json with = j;
+    with["size_distribution"] = DecompressionConfig{}.size_distribution;
     return config_from_json(with, source);
   }
   // Runs started before friction_method existed relaxed every state with one method.

@@ -9,6 +9,7 @@
 
 #include "loosepack/core/errors.hpp"
 #include "loosepack/core/memory_limit.hpp"
+#include "loosepack/core/size_distribution.hpp"
 #include "loosepack/energy/system.hpp"
 #include "loosepack/minimise/frictional.hpp"
 #include "loosepack/minimise/minimise.hpp"
@@ -27,6 +28,11 @@ bool DecompressionConfig::is_valid(std::string* why) const {
     return fail(fmt::format("phi-init must lie in (0, 1), got {}", phi_init));
   if (!(std::isfinite(kt_ratio) && kt_ratio >= 0.0))
     return fail(fmt::format("kt-ratio must be >= 0, got {}", kt_ratio));
+  try {
+    parse_size_distribution(size_distribution);
+  } catch (const InputError& e) {
+    return fail(e.what());
+  }
   if (prep != "frictionless" && prep != "frictional" && prep != "quench")
     return fail(fmt::format("prep must be frictionless, frictional or quench, got '{}'", prep));
   if (prep_relaxation != "md" && prep_relaxation != "minimiser")
@@ -314,9 +320,19 @@ Relaxation<D> quench(const DecompressionConfig& config, Packing<D> start, long& 
 
 }  // namespace
 
+std::vector<double> start_diameters(const DecompressionConfig& config) {
+  const SizeDistribution dist = parse_size_distribution(config.size_distribution);
+  auto diameters = draw_diameters(dist, config.dim, config.n, config.seed);
+  require_diameters_fit(diameters, config.dim, config.phi_init,
+                        dist.kind == SizeDistribution::Kind::File
+                            ? fmt::format("--diameters {}", dist.path.string())
+                            : fmt::format("--dist {}", config.size_distribution));
+  return diameters;
+}
+
 template <int D>
 Packing<D> random_start(const DecompressionConfig& config) {
-  auto start = random_packing<D>(default_diameters<D>(config.n), config.phi_init, config.seed);
+  auto start = random_packing<D>(start_diameters(config), config.phi_init, config.seed);
   start.mu = config.mu;
   start.kt = config.kt_ratio * start.kn;
   return start;

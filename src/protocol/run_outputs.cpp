@@ -32,6 +32,7 @@ nlohmann::json decompression_summary_json(const DecompressionConfig& c, const De
       {"mu", c.mu},
       {"seed", c.seed},
       {"phi_init", c.phi_init},
+      {"size_distribution", c.size_distribution},
       {"prep", c.prep},
       {"prep_relaxation", c.prep == "quench" ? nlohmann::json(c.prep_relaxation) : nlohmann::json()},
       {"history", c.history},

@@ -97,6 +97,7 @@ RunRecord read_run(const fs::path& folder) {
     s.at("seed").get_to(r.seed);
     s.at("prep").get_to(r.prep);
     s.at("history").get_to(r.history);
+    r.size_distribution = s.value("size_distribution", r.size_distribution);
     s.at("phi_c").get_to(r.phi_c);
     s.at("z_c").get_to(r.z_c);
     s.at("converged").get_to(r.converged);
@@ -169,6 +170,17 @@ std::vector<RunRecord> read_runs(const std::vector<fs::path>& roots, int* unfini
   if (unfinished) *unfinished = static_cast<int>(open.size());
   std::vector<RunRecord> runs;
   for (const auto& f : folders) runs.push_back(read_run(f));
+  // Settings are told apart by scene, mu, prep and history: runs of another size
+  // distribution in the same scene would be averaged with them.
+  std::map<std::pair<int, int>, const RunRecord*> first_of_scene;
+  for (const auto& r : runs) {
+    const auto [it, inserted] = first_of_scene.try_emplace({r.dim, r.n}, &r);
+    if (!inserted && it->second->size_distribution != r.size_distribution)
+      throw InputError(fmt::format("{} (size distribution {}) and {} ({}) are runs of {}D N = {}: "
+                                   "aggregate runs of one size distribution at a time",
+                                   it->second->folder.string(), it->second->size_distribution,
+                                   r.folder.string(), r.size_distribution, r.dim, r.n));
+  }
   return runs;
 }
 

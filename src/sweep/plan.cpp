@@ -59,8 +59,10 @@ std::vector<Task> tasks_of(const Plan& plan, const std::filesystem::path& out) {
             c.prep = prep;
             c.history = history;
             if (plan.commit_interval) c.commit_interval = *plan.commit_interval;
+            c.size_distribution = plan.size_distribution;
             std::string why;
             if (!c.is_valid(&why)) throw InputError(why);
+            if (c.size_distribution != "default") start_diameters(c);  // fit the box, match N
             if (seed < 1) throw InputError("seeds must be >= 1");
             keys.push_back({scene, mu, prep, history, seed});
           }
@@ -79,6 +81,10 @@ std::vector<Task> tasks_of(const Plan& plan, const std::filesystem::path& out) {
               "--history", k.history, "--out", t.folder.string(), "--continue"};
     if (plan.commit_interval && k.mu > 0.0)
       t.args.insert(t.args.end(), {"--commit-interval", std::to_string(*plan.commit_interval)});
+    if (plan.size_distribution.rfind("file:", 0) == 0)
+      t.args.insert(t.args.end(), {"--diameters", plan.size_distribution.substr(5)});
+    else if (plan.size_distribution != "default")
+      t.args.insert(t.args.end(), {"--dist", plan.size_distribution});
     tasks.push_back(std::move(t));
   }
   std::set<std::string> names;

@@ -59,6 +59,28 @@ def test_random_state_equals_cli(tmp_path):
     assert (tmp_path / "py.json").read_bytes() == f.read_bytes()
 
 
+def test_size_distributions_equal_cli(tmp_path):
+    # A drawn distribution and a file of diameters: the CLI's start bit for bit; an array of
+    # the same diameters places them as the file does.
+    f, g = tmp_path / "u.json", tmp_path / "f.json"
+    cli("random", "--dim", 3, "--n", 40, "--seed", 3, "--dist", "lognormal:1:0.2", "--out", f)
+    s = loosepack.random_state(3, 40, seed=3, dist="lognormal:1:0.2")
+    s.write(str(tmp_path / "py.json"))
+    assert (tmp_path / "py.json").read_bytes() == f.read_bytes()
+    listed = tmp_path / "d.txt"
+    listed.write_text("".join(f"{d!r}\n" for d in np.linspace(0.8, 1.3, 40)))
+    cli("random", "--dim", 2, "--diameters", listed, "--seed", 5, "--out", g)
+    from_file = loosepack.random_state(2, seed=5, diameters=listed)
+    from_array = loosepack.random_state(2, seed=5, diameters=np.linspace(0.8, 1.3, 40))
+    c = loosepack.State.read(str(g))
+    for t in (from_file, from_array):
+        assert same_bits(t.positions, c.positions) and same_bits(t.diameters, c.diameters)
+    summary, _ = loosepack.decompress(dim=2, n=40, dist="uniform:0.9:1.2")
+    assert summary["size_distribution"] == "uniform:0.9:1.2" and summary["converged"]
+    given, _ = loosepack.decompress(start=loosepack.random_state(2, 40, dist="uniform:0.9:1.2"))
+    assert given["size_distribution"] == "given" and given["phi_c"] == summary["phi_c"]
+
+
 def test_state_views_and_arrays():
     s = loosepack.random_state(3, 16, seed=2)
     p = s.positions
@@ -151,6 +173,15 @@ def test_analyse_equals_cli(tmp_path):
     (lambda: loosepack.State(np.zeros((4, 2)), np.ones(3), 4.0), "diameters"),
     (lambda: loosepack.State.read("/nonexistent/x.json"), "/nonexistent/x.json"),
     (lambda: loosepack.State.read("x.pdb"), "unknown extension '.pdb'"),
+    (lambda: loosepack.random_state(2, 32, dist="bidisperse:0.5"), "RATIO (large over small diameter) must be >= 1, got 0.5"),
+    (lambda: loosepack.random_state(2, 32, dist="uniform:1:nan"), "MAX must be a finite number, got 'nan'"),
+    (lambda: loosepack.random_state(2, 3, diameters=[1.0, 1.0]), "diameters holds 2 diameters, but n is 3"),
+    (lambda: loosepack.random_state(2, diameters=[1.0, -1.0]), "diameters[1] is -1, expected a finite number > 0"),
+    (lambda: loosepack.random_state(3, 8, dist="bidisperse:10:0.9"), "the largest diameter 10 is not below half the box side"),
+    (lambda: loosepack.decompress(dim=2, n=32, dist="lognormal:0:1"), "MEAN must be > 0, got 0"),
+    (lambda: loosepack.decompress(dim=2, n=32, diameters=np.ones(32)), "give the path of a file of diameters"),
+    (lambda: loosepack.decompress(dim=2, diameters="/nonexistent/d.txt"), "/nonexistent/d.txt: no such file"),
+    (lambda: loosepack.decompress(start=loosepack.random_state(2, 8), dist="mono"), "a start brings its own diameters"),
 ])
 def test_bad_arguments_raise_value_error(call, message):
     with pytest.raises(ValueError) as e:

@@ -43,6 +43,9 @@ struct DecompressionConfig {
   double mu = 0.0;
   std::uint64_t seed = 1;
   double phi_init = 0.65;
+  // The diameters of the random start (core/size_distribution.hpp): default, mono,
+  // bidisperse:RATIO[:FRACTION], uniform:MIN:MAX, lognormal:MEAN:SIGMA or file:PATH.
+  std::string size_distribution = "default";
   minimise::Method method = minimise::Method::Fire;  // frictionless relaxations
   // Frictional relaxations (the spring model): CG in passes converges where FIRE on the
   // Coulomb law cycles near the frictional jamming point (README, "Friction").
@@ -193,8 +196,13 @@ struct PreparationUnconverged : RunError {
   Packing<D> state;
 };
 
-// The random start of a run: the default diameters of config.n particles at phi_init,
-// seeded by config.seed, with the run's mu and k_t (what `loosepack random` writes).
+// The diameters of a run's random start: config.n of config.size_distribution, drawn from
+// config.seed. Throws InputError when they do not fit the box at phi_init (or a file's count
+// is not n).
+std::vector<double> start_diameters(const DecompressionConfig& config);
+
+// The random start of a run: start_diameters at phi_init, positions seeded by config.seed,
+// with the run's mu and k_t (what `loosepack random` writes).
 template <int D>
 Packing<D> random_start(const DecompressionConfig& config);
 

@@ -27,6 +27,7 @@ struct RunRecord {
   double mu = 0.0;
   std::uint64_t seed = 0;
   std::string prep, history;
+  std::string size_distribution = "default";  // absent from summaries before --dist
   double phi_c = 0.0, z_c = 0.0;
   // The last jammed state: where a frictional packing collapses at finite pressure, phi_c
   // and z_c are extrapolations from it.

@@ -26,6 +26,9 @@ struct Plan {
   // decompress --commit-interval of the frictional runs; unset: decompress's default. (The
   // run names do not carry it: a folder holding a run with another interval is refused.)
   std::optional<long> commit_interval;
+  // decompress --dist of every run, or "file:PATH" for --diameters PATH (whose count must be
+  // every scene's N). The run names do not carry it either.
+  std::string size_distribution = "default";
 };
 
 // One decompression: its folder and the arguments after the executable. The arguments
