@@ -7,7 +7,10 @@ import csv
 import json
 import math
 import os
+import signal
 import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -207,6 +210,46 @@ def test_progress_exception_stops_the_run(tmp_path):
     # ... and the CLI continues it.
     cli("decompress", "--resume", tmp_path / "run", "--quiet")
     assert (tmp_path / "run" / "summary.json").exists()
+
+
+INTERRUPTED_CHILD = r"""
+import sys, loosepack
+mode, out = sys.argv[1], sys.argv[2]
+try:
+    if mode == "relax":
+        state = loosepack.random_state(3, 16384, seed=1)
+        print("started", flush=True)
+        loosepack.relax(state, tol=1e-13, max_evals=10**8)
+    else:
+        def progress(step):
+            if step["step"] == 0:
+                print("started", flush=True)
+        loosepack.decompress(dim=2, n=1024, seed=1, out=out, progress=progress)
+    print("finished", flush=True)
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+"""
+
+
+@pytest.mark.parametrize("mode", ["relax", "decompress"])
+def test_ctrl_c_stops_a_long_call(tmp_path, mode):
+    # A real SIGINT, as Ctrl-C sends it, while the call runs without the GIL.
+    out = tmp_path / "run"
+    child = subprocess.Popen([sys.executable, "-c", INTERRUPTED_CHILD, mode, str(out)],
+                             stdout=subprocess.PIPE, text=True)
+    assert child.stdout.readline().strip() == "started"
+    time.sleep(0.2)
+    child.send_signal(signal.SIGINT)
+    rest, _ = child.communicate(timeout=120)
+    assert rest.strip() == "interrupted" and child.returncode == 0
+    if mode == "decompress":
+        # Whole files only: those of the accepted steps, no summary, no temporaries.
+        names = sorted(p.name for p in out.iterdir())
+        assert names == ["checkpoint.json", "jammed.json", "run.json", "trace.csv"]
+        checkpoint = json.loads((out / "checkpoint.json").read_text())
+        assert len(checkpoint["progress"]["trace"]) == len(read_trace_csv(out / "trace.csv")["step"])
+        cli("decompress", "--resume", out, "--quiet")
+        assert json.loads((out / "summary.json").read_text())["converged"]
 
 
 def test_docstrings():
