@@ -1,2 +1,5 @@
 add_executable(bench_forces bench_forces.cpp)
 target_link_libraries(bench_forces PRIVATE loosepack_core benchmark::benchmark)
+
+add_executable(minimiser_tuning minimiser_tuning.cpp)
+target_link_libraries(minimiser_tuning PRIVATE loosepack_core)

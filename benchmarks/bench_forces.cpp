@@ -4,8 +4,9 @@
 // minimisation; and on those relaxed scenes with friction (mu = 1, k_t = k_n, rotations
 // and a spring per contact). The evaluations alternate between two positions 1e-7 apart,
 // as successive steps of a minimiser do, so the input is read afresh each time. Also the
-// list build and the selection of the candidates.
+// list build and the selection of the candidates, and the bare pair loop they are held to.
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -76,6 +77,27 @@ void force_evaluation(benchmark::State& state) {
   time_evaluations<D>(state, scene<D>(static_cast<int>(state.range(0))));
 }
 
+// The scene with its particles numbered in the system's internal (spatial) order, so that
+// copying positions in and forces out is sequential: what keeping a packing in that order
+// would save.
+template <int D>
+Packing<D> sorted_scene(int n) {
+  const Packing<D> p = scene<D>(n);
+  const System<D> system(p);
+  Packing<D> sorted = p;
+  for (int i = 0; i < n; ++i) {
+    const auto from = static_cast<std::size_t>(system.input_index(i));
+    sorted.positions[static_cast<std::size_t>(i)] = p.positions[from];
+    sorted.diameters[static_cast<std::size_t>(i)] = p.diameters[from];
+  }
+  return sorted;
+}
+
+template <int D>
+void force_evaluation_sorted(benchmark::State& state) {
+  time_evaluations<D>(state, sorted_scene<D>(static_cast<int>(state.range(0))));
+}
+
 template <int D>
 void force_evaluation_relaxed(benchmark::State& state) {
   time_evaluations<D>(state, relaxed_scene<D>(static_cast<int>(state.range(0))));
@@ -108,6 +130,71 @@ void force_evaluation_frictional(benchmark::State& state) {
   const Packing<D> p = sprung_scene<D>(static_cast<int>(state.range(0)));
   time_evaluations<D, SpringTangential>(state, p);
   state.counters["springs_per_particle"] = static_cast<double>(p.springs.size()) / p.size();
+}
+
+// The reference of the force loop: a bare harmonic loop over the system's own candidate
+// pairs (prebuilt, images resolved), positions and radii in flat arrays, no skin check, no
+// contact records, no measures. What any force evaluation must at least do.
+template <int D>
+void bare_pair_loop(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Packing<D> p = scene<D>(n);
+  System<D> system(p);
+  const Eigen::VectorXd x0 = System<D>::coordinates_of(p), x1 = nudged(x0);
+  Eigen::VectorXd f(x0.size());
+  system.evaluate(x0, f);
+  const auto& list = system.neighbour_list();
+  const std::vector<CompactPair> pairs = list.candidates();
+  const std::vector<Vec<D>> shifts = list.shifts();
+  // The pairs number particles in the system's internal (spatial) order: so do these arrays.
+  const auto internal = [&](const Eigen::VectorXd& x) {
+    Eigen::VectorXd y(x.size());
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < D; ++k) y[D * i + k] = x[D * system.input_index(i) + k];
+    return y;
+  };
+  const Eigen::VectorXd y0 = internal(x0), y1 = internal(x1);
+  std::vector<double> radius(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i)
+    radius[static_cast<std::size_t>(i)] = 0.5 * p.diameters[static_cast<std::size_t>(system.input_index(i))];
+  const double kn = p.kn;
+  bool odd = false;
+  long contacts = 0;
+  for (auto _ : state) {
+    const double* x = (odd ? y1 : y0).data();
+    double* force = f.data();
+    f.setZero();
+    double energy = 0.0;
+    contacts = 0;
+    for (const CompactPair& c : pairs) {
+      const Vec<D>& shift = shifts[static_cast<std::size_t>(c.image)];
+      double r2 = 0.0;
+      double dx[D];
+      for (int k = 0; k < D; ++k) {
+        dx[k] = x[D * c.i + k] - x[D * c.j + k] + shift[k];
+        r2 += dx[k] * dx[k];
+      }
+      const double sum = radius[static_cast<std::size_t>(c.i)] + radius[static_cast<std::size_t>(c.j)];
+      if (r2 >= sum * sum) continue;
+      const double r = std::sqrt(r2);
+      const double overlap = sum - r;
+      const double scale = kn * overlap / r;
+      for (int k = 0; k < D; ++k) {
+        force[D * c.i + k] += scale * dx[k];
+        force[D * c.j + k] -= scale * dx[k];
+      }
+      energy += 0.5 * kn * overlap * overlap;
+      ++contacts;
+    }
+    benchmark::DoNotOptimize(energy);
+    benchmark::ClobberMemory();
+    odd = !odd;
+  }
+  state.counters["ns_per_particle"] = benchmark::Counter(
+      static_cast<double>(n) * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert, benchmark::Counter::OneK::kIs1000);
+  state.counters["contacts_per_particle"] = static_cast<double>(contacts) / n;
+  state.counters["candidates_per_particle"] = static_cast<double>(pairs.size()) / n;
 }
 
 template <int D>
@@ -156,6 +243,14 @@ double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(
 BENCHMARK_TEMPLATE(force_evaluation, 3)->RangeMultiplier(4)->Range(256, 65536)
     ->ComputeStatistics("min", fastest);
 BENCHMARK_TEMPLATE(force_evaluation, 2)->RangeMultiplier(4)->Range(256, 65536)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(force_evaluation_sorted, 3)->Arg(1024)->Arg(16384)->Arg(65536)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(force_evaluation_sorted, 2)->Arg(1024)->Arg(16384)->Arg(65536)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(bare_pair_loop, 3)->RangeMultiplier(4)->Range(256, 65536)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(bare_pair_loop, 2)->RangeMultiplier(4)->Range(256, 65536)
     ->ComputeStatistics("min", fastest);
 BENCHMARK_TEMPLATE(force_evaluation_relaxed, 3)->Arg(1024)->Arg(16384)
     ->ComputeStatistics("min", fastest);

@@ -2,7 +2,7 @@
 # Wall time and force evaluations of one frictionless decompression per minimiser, on the
 # same seed. Usage: benchmarks/decompression.sh [DIM] [N] [SEED]  (defaults 3 1024 1)
 # Prints a markdown table; run folders go to runs/bench-decompression/. LOOSEPACK=path picks
-# the binary (default build/loosepack).
+# the binary (default build/loosepack); METHODS="fire cg" picks the minimisers.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dim=${1:-3}
@@ -13,7 +13,7 @@ bin=${LOOSEPACK:-./build/loosepack}
 mkdir -p "$out"
 echo "| minimiser | phi_c | z_c | steps | force evaluations | wall s | exit |"
 echo "|---|---|---|---|---|---|---|"
-for m in fire cg lbfgs; do
+for m in ${METHODS:-fire cg lbfgs lbfgs-lean}; do
   dir="$out/${dim}d-n${n}-seed${seed}-$m"
   rm -rf "$dir"
   code=0

@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
-"""Cost of one force evaluation against N, from bench_forces: the log-log slope.
+"""Cost of one force evaluation against N, from bench_forces: the log-log slope, and the
+ratio to the bare pair loop over the same pairs.
 
-  build/benchmarks/bench_forces --benchmark_filter='^force_evaluation<' \\
-      --benchmark_format=json --benchmark_out=forces.json
+  build/benchmarks/bench_forces --benchmark_filter='^(force_evaluation|bare_pair_loop)<' \\
+      --benchmark_repetitions=3 --benchmark_format=json --benchmark_out=forces.json
   benchmarks/force_scaling.py forces.json
 
-Prints ns per particle for each N and the least-squares slope of log(cpu time) against
-log(N) over 1024..65536 (issue 5 target: <= 1.1) and over 256..65536.
+Prints ns per particle for each N (the fastest repetition where there are several), the
+least-squares slope of log(cpu time) against log(N) over 1024..65536 and over 256..65536,
+and the evaluation's cost over the bare loop's at each N.
 """
 import json
 import math
@@ -23,18 +25,24 @@ def slope(points):
 
 def main():
     data = json.load(open(sys.argv[1]))
-    by_dim = {}
+    times = {}  # (name, dim) -> {N: fastest cpu time, ns}
     for b in data["benchmarks"]:
-        m = re.match(r"force_evaluation<(\d)>/(\d+)$", b["name"])
+        m = re.match(r"(force_evaluation|bare_pair_loop)<(\d)>/(\d+)$", b.get("run_name", b["name"]))
         if m and b.get("run_type", "iteration") == "iteration":
             scale = {"ns": 1.0, "us": 1e3, "ms": 1e6}[b["time_unit"]]
-            by_dim.setdefault(int(m.group(1)), []).append((int(m.group(2)), b["cpu_time"] * scale))
-    for d, pts in sorted(by_dim.items()):
-        pts.sort()
+            t = times.setdefault((m.group(1), int(m.group(2))), {})
+            n = int(m.group(3))
+            t[n] = min(t.get(n, math.inf), b["cpu_time"] * scale)
+    for (name, d), by_n in sorted(times.items(), key=lambda kv: (kv[0][1], kv[0][0] != "force_evaluation")):
+        pts = sorted(by_n.items())
         per = ", ".join(f"N={n}: {t / n:.1f} ns" for n, t in pts)
-        print(f"{d}D per particle: {per}")
-        print(f"{d}D slope 1024..65536: {slope([p for p in pts if p[0] >= 1024]):.3f}; "
+        print(f"{d}D {name} per particle: {per}")
+        print(f"{d}D {name} slope 1024..65536: {slope([p for p in pts if p[0] >= 1024]):.3f}; "
               f"256..65536: {slope(pts):.3f}")
+        bare = times.get(("bare_pair_loop", d), {})
+        if name == "force_evaluation" and bare:
+            ratios = ", ".join(f"N={n}: {t / bare[n]:.2f}" for n, t in pts if n in bare)
+            print(f"{d}D evaluation over bare loop: {ratios}")
 
 
 if __name__ == "__main__":

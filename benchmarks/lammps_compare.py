@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """loosepack against LAMMPS (Debian's `lammps` package, one core) on the same scenes.
 
-  benchmarks/lammps_compare.py LOOSEPACK [--scenes DIR] [--out DIR] [--repeats 3] [--ftol 1e-10]
+  benchmarks/lammps_compare.py LOOSEPACK [--scenes DIR] [--scene LIST] [--methods LIST]
+      [--out DIR] [--repeats 3] [--big-repeats 1] [--ftol 1e-10]
 
 Both minimise the same configuration with the same harmonic contacts (LAMMPS: pair mie/cut
 with exponents -2 and -1, epsilon = k_n d^2 / 2, sigma = 2 d, cut at d, shifted: exactly
@@ -12,7 +13,9 @@ for loosepack. FIRE runs with FIRE 2.0 settings on both sides (dt_0 = 0.05, dt_m
 dt_min 0.02 dt_0, N_delay 20, half step back, dmax 0.1); CG is Polak-Ribiere on both. Times
 are the minimiser's own (loosepack's wall_seconds, LAMMPS's "Loop time"), medians over
 repeats run alternately in the same process, so the machine's load hits both alike.
-Writes lammps.csv and prints the loosepack/LAMMPS time ratios. Exits 0 with a note when
+Writes lammps.csv (one row per scene, side and method) and lammps_table.md (per scene
+the time and evaluations of each, the fastest LAMMPS over the fastest loosepack, and
+LAMMPS FIRE over loosepack FIRE). Exits 0 with a note when
 `lmp` is not installed: LAMMPS is optional.
 """
 import argparse
@@ -96,13 +99,43 @@ def run_loosepack(exe, work, scene_file, method, n, ftol):
             "stop": r["termination"]}
 
 
+# Scenes made by `loosepack random` where they are not in --scenes (too large to store).
+GENERATED = {
+    "s2d_086_big": ["--dim", "2", "--n", "16384", "--phi", "0.86", "--seed", "1"],
+    "s3d_065_n65536": ["--dim", "3", "--n", "65536", "--phi", "0.65", "--seed", "1"],
+    "s2d_086_n65536": ["--dim", "2", "--n", "65536", "--phi", "0.86", "--seed", "1"],
+}
+LAMMPS_STYLES = {"fire": FIRE, "cg": CG}
+
+
+def scene_file(name, scenes, work, exe):
+    path = os.path.join(scenes, name + ".json")
+    if os.path.exists(path):
+        return path
+    if name not in GENERATED:
+        sys.exit(f"lammps_compare: no scene {path}, and {name} is not one of {', '.join(GENERATED)}")
+    path = os.path.join(work, name + ".json")
+    subprocess.run([exe, "random", *GENERATED[name], "--out", path], check=True)
+    return path
+
+
+def cell(rows, side, method):
+    r = rows.get((side, method))
+    return "-" if r is None else f"{r['seconds']:.3g} s ({r['evals']:,} evals)"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("loosepack")
     here = os.path.dirname(os.path.abspath(__file__))
     ap.add_argument("--scenes", default=os.path.join(here, "..", "data", "scenes"))
+    ap.add_argument("--scene", default="s3d_065,s2d_086,s3d_065_big,s2d_086_big",
+                    help="scenes, comma separated: files of --scenes or " + ", ".join(GENERATED))
+    ap.add_argument("--methods", default="fire,fire2006,cg,lbfgs-lean", help="loosepack's minimisers")
+    ap.add_argument("--lammps", default="fire,cg", help="LAMMPS's minimisers (fire, cg)")
     ap.add_argument("--out", default="lammps_compare")
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--big-repeats", type=int, default=1, help="repeats on scenes of N > 4096")
     ap.add_argument("--ftol", type=float, default=1e-10)
     a = ap.parse_args()
     lmp = shutil.which("lmp") or shutil.which("lmp_serial")
@@ -110,37 +143,48 @@ def main():
         print("lammps_compare: lmp not installed (apt-get install lammps); nothing compared")
         return 0
     os.makedirs(a.out, exist_ok=True)
-    rows = []
-    with tempfile.TemporaryDirectory() as work:
-        for scene in ("s3d_065", "s2d_086"):
-            path = os.path.join(a.scenes, scene + ".json")
+    header = ("scene,n,side,method,seconds,evals,ns_per_particle_eval,stop,final_force,energy_per_particle")
+    csv_path = os.path.join(a.out, "lammps.csv")
+    table = ["| scene | LAMMPS FIRE | LAMMPS CG | " +
+             " | ".join(f"loosepack {m}" for m in a.methods.split(",")) +
+             " | best vs best | fire vs fire |", "|---" * (5 + len(a.methods.split(","))) + "|"]
+    with tempfile.TemporaryDirectory() as work, open(csv_path, "w") as out:
+        out.write(header + "\n")
+        for scene in a.scene.split(","):
+            path = scene_file(scene, a.scenes, work, a.loosepack)
             state = json.load(open(path))
             n = len(state["positions"])
-            for method, style in (("fire", FIRE), ("cg", CG)):
-                lp, lm = [], []
-                for _ in range(a.repeats):
-                    lp.append(run_loosepack(a.loosepack, work, path, method, n, a.ftol))
-                    lm.append(run_lammps(lmp, work, state, style, a.ftol))
-                t_lp = statistics.median(r["seconds"] for r in lp)
-                t_lm = statistics.median(r["seconds"] for r in lm)
-                rows.append((scene, method, t_lp, lp[0]["evals"], lp[0]["stop"], lp[0]["max_force"],
-                             lp[0]["energy_per_particle"], t_lm, lm[0]["evals"], lm[0]["stop"],
-                             lm[0]["f2"], lm[0]["energy_per_particle"], t_lm / t_lp))
-    header = ("scene,method,loosepack_seconds,loosepack_evals,loosepack_stop,loosepack_max_force,"
-              "loosepack_energy_per_particle,lammps_seconds,lammps_evals,lammps_stop,lammps_f2,"
-              "lammps_energy_per_particle,lammps_over_loosepack")
-    with open(os.path.join(a.out, "lammps.csv"), "w") as f:
-        f.write(header + "\n")
-        for r in rows:
-            f.write(",".join(str(x) for x in r) + "\n")
-    print(header.replace(",", " | "))
-    for r in rows:
-        print(" | ".join(f"{x:.4g}" if isinstance(x, float) else str(x) for x in r))
-    for scene in ("s3d_065", "s2d_086"):
-        sub = [r for r in rows if r[0] == scene]
-        best_lp = min(r[2] for r in sub)
-        best_lm = min(r[7] for r in sub)
-        print(f"{scene}: fastest LAMMPS / fastest loosepack = {best_lm / best_lp:.2f}")
+            repeats = a.repeats if n <= 4096 else a.big_repeats
+            runs = {}
+            # Alternately, so that the machine's load hits both sides alike.
+            for _ in range(repeats):
+                for method in a.methods.split(","):
+                    runs.setdefault(("loosepack", method), []).append(
+                        run_loosepack(a.loosepack, work, path, method, n, a.ftol))
+                for method in a.lammps.split(","):
+                    style = LAMMPS_STYLES[method]
+                    runs.setdefault(("LAMMPS", method), []).append(run_lammps(lmp, work, state, style, a.ftol))
+            rows = {}
+            for (side, method), rs in runs.items():
+                r = dict(rs[0], seconds=statistics.median(x["seconds"] for x in rs))
+                rows[(side, method)] = r
+                final = r.get("max_force", r.get("f2"))
+                out.write(f"{scene},{n},{side},{method},{r['seconds']!r},{r['evals']},"
+                          f"{1e9 * r['seconds'] / (r['evals'] * n):.4g},{r['stop']},{final!r},"
+                          f"{r['energy_per_particle']!r}\n")
+                out.flush()
+                print(f"{scene} {side} {method}: {r['seconds']:.3g} s, {r['evals']} evals, {r['stop']}",
+                      file=sys.stderr)
+            best_lm = min(rows[("LAMMPS", m)]["seconds"] for m in a.lammps.split(","))
+            best_lp = min(rows[("loosepack", m)]["seconds"] for m in a.methods.split(","))
+            fire = (f"{rows[('LAMMPS', 'fire')]['seconds'] / rows[('loosepack', 'fire')]['seconds']:.1f}x"
+                    if ("loosepack", "fire") in rows and ("LAMMPS", "fire") in rows else "-")
+            table.append(f"| {scene} (N = {n:,}) | {cell(rows, 'LAMMPS', 'fire')} | {cell(rows, 'LAMMPS', 'cg')} | " +
+                         " | ".join(cell(rows, "loosepack", m) for m in a.methods.split(",")) +
+                         f" | {best_lm / best_lp:.1f}x | {fire} |")
+    with open(os.path.join(a.out, "lammps_table.md"), "w") as f:
+        f.write("\n".join(table) + "\n")
+    print("\n".join(table))
     return 0
 
 

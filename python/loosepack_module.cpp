@@ -658,7 +658,7 @@ Relax a state at fixed box (`loosepack minimise`); returns the relaxed state (a 
 the argument is left as it was) and the report of `loosepack minimise --report`
 (termination, converged, iterations, force_evaluations, wall_seconds, max_residual, ...).
 A run that does not converge is reported so (report["converged"] is False), not raised.
-  minimiser        fire, cg, lbfgs, newton or damped (also fire2006)
+  minimiser        fire, cg, lbfgs (NLopt), lbfgs-lean, newton or damped (also fire2006)
   friction_solver  With friction: auto, coulomb (the minimiser on the Coulomb-law force) or
                    passes (outer passes on the incremental potential of frozen slip limits);
                    auto is passes for cg, lbfgs and newton, coulomb otherwise
@@ -722,7 +722,7 @@ summary["converged"] False; a preparation that fails raises RuntimeError.
   md_residual_tol  ...and this max force over the mean normal force
   md_max_steps     Quench MD step budget
   history          Contact history: static, reset=K or none
-  minimiser        Minimiser of every relaxation: fire, cg, lbfgs or newton (default: fire
+  minimiser        Minimiser of every relaxation: fire, cg, lbfgs, lbfgs-lean or newton (default: fire
                    without friction, cg in passes with it)
   kt_ratio         Tangential over normal stiffness k_t / k_n
   tol              Max force relative to the mean normal force at convergence

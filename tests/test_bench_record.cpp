@@ -136,7 +136,7 @@ TEST_CASE("a bench record reads back as the run it holds, every field and NaN in
     for (auto t : {lm::Termination::Converged, lm::Termination::BudgetExhausted, lm::Termination::Stalled,
                    lm::Termination::LineSearchFailed, lm::Termination::Diverged,
                    lm::Termination::StoppedByCallback})
-      for (auto m : {lm::Method::Fire, lm::Method::Cg, lm::Method::Lbfgs, lm::Method::Fire2006,
+      for (auto m : {lm::Method::Fire, lm::Method::Cg, lm::Method::Lbfgs, lm::Method::LbfgsLean, lm::Method::Fire2006,
                      lm::Method::Newton}) {
         lb::RunResult r;
         r.dim = 2;

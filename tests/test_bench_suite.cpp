@@ -34,7 +34,7 @@ TEST_CASE("a bench run reports its minimum, its distance to it and a trace", "[b
   const auto ref = lb::reference_minimum(scene, &e_ref);
   REQUIRE(ref.size() == 2 * 128);
   CHECK(e_ref > 0.0);
-  for (const char* name : {"fire", "fire2006", "cg", "lbfgs", "newton"}) {
+  for (const char* name : {"fire", "fire2006", "cg", "lbfgs", "lbfgs-lean", "newton"}) {
     INFO(name);
     const lb::RunResult r = lb::run_method(scene, spec(name), 0, ref, e_ref);
     // Newton polishes to the round-off floor of the forces, where it converges too.
@@ -66,7 +66,7 @@ TEST_CASE("a bench run reports its minimum, its distance to it and a trace", "[b
 TEST_CASE("every method relaxes a frictional scene in outer passes, newton from CG's end", "[bench]") {
   lb::Scene scene = lb::random_scene(2, 32, 0.9, 3);
   std::get<loosepack::Packing<2>>(scene.packing).mu = 0.5;
-  for (const char* name : {"fire", "cg", "lbfgs", "newton"}) {
+  for (const char* name : {"fire", "cg", "lbfgs", "lbfgs-lean", "newton"}) {
     INFO(name);
     const lb::RunResult r = lb::run_method(scene, spec(name), 0, {}, 0.0);
     INFO(r.summary.brief_report());

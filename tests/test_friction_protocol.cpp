@@ -94,12 +94,13 @@ TEMPLATE_TEST_CASE_SIG("the quench's end state balances to the stopping rule bef
   }
 }
 
-TEMPLATE_TEST_CASE_SIG("a decompression relaxed in outer passes of CG on the incremental "
-                       "potential accepts only states balanced under the Coulomb law",
+TEMPLATE_TEST_CASE_SIG("a decompression relaxed in outer passes of CG or lbfgs-lean on the "
+                       "incremental potential accepts only states balanced under the Coulomb law",
                        "[friction][protocol][potential]", ((int D), D), 2, 3) {
   auto config = small_config<D>(0.5, 3);
   config.friction_solver = "passes";
-  config.friction_method = minimise::Method::Cg;
+  config.friction_method = GENERATE(minimise::Method::Cg, minimise::Method::LbfgsLean);
+  INFO(minimise::to_string(config.friction_method));
   std::string why;
   REQUIRE(config.is_valid(&why));
   auto progress = prepare_decompression<D>(config);
@@ -123,7 +124,7 @@ TEMPLATE_TEST_CASE_SIG("a decompression relaxed in outer passes of CG on the inc
 TEST_CASE("CG, L-BFGS and Newton with friction need the passes solver", "[friction][protocol]") {
   auto config = small_config<3>(0.5, 3);
   std::string why;
-  for (auto m : {minimise::Method::Cg, minimise::Method::Lbfgs, minimise::Method::Newton}) {
+  for (auto m : {minimise::Method::Cg, minimise::Method::Lbfgs, minimise::Method::LbfgsLean, minimise::Method::Newton}) {
     config.friction_method = m;
     config.friction_solver = "coulomb";
     CHECK_FALSE(config.is_valid(&why));

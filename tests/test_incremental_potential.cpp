@@ -192,8 +192,8 @@ Packing<D> jammed_with_friction(double mu, std::uint64_t seed) {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE_SIG("outer passes relax a strained frictional packing with FIRE and CG, "
-                       "balanced under the Coulomb law",
+TEMPLATE_TEST_CASE_SIG("outer passes relax a strained frictional packing with FIRE, CG and "
+                       "lbfgs-lean, balanced under the Coulomb law",
                        "[friction][potential]", ((int D), D), 2, 3) {
   using minimise::Method;
   for (double mu : {0.1, 1.0}) {
@@ -204,7 +204,7 @@ TEMPLATE_TEST_CASE_SIG("outer passes relax a strained frictional packing with FI
     scale_to_packing_fraction(start, packing_fraction(start) - 2e-3);
     REQUIRE(minimise::relax_frictional(Method::Cg, start, o).converged());
     scale_to_packing_fraction(start, packing_fraction(start) - 2e-3);
-    for (Method m : {Method::Fire, Method::Cg}) {
+    for (Method m : {Method::Fire, Method::Cg, Method::LbfgsLean}) {
       INFO("mu " << mu << ", " << minimise::to_string(m));
       Packing<D> p = start;
       const minimise::Summary summary = minimise::relax_frictional(m, p, o);

@@ -126,7 +126,8 @@ struct Throwing : Rosenbrock {
 static_assert(lm::Problem<Quadratic> && lm::Problem<TinyQuadratic> && lm::Problem<Rosenbrock> && lm::Problem<Poisoned> &&
               lm::Problem<Uphill> && lm::Problem<Throwing>);
 
-const lm::Method all_methods[] = {lm::Method::Fire, lm::Method::Cg, lm::Method::Lbfgs, lm::Method::Damped};
+const lm::Method all_methods[] = {lm::Method::Fire, lm::Method::Cg, lm::Method::Lbfgs, lm::Method::LbfgsLean,
+                                  lm::Method::Damped};
 
 // Damped dynamics has a fixed time step and damping, set for packings with k_n = 1; on a toy
 // problem they follow its stiffness: dt below the stability limit 2 / sqrt(k_max), and
@@ -258,8 +259,10 @@ TEST_CASE("non-finite energy or force is reported as divergence", "[minimise]") 
   CHECK(s.force_evals == p.evals);
 }
 
-TEST_CASE("CG never raises the energy across a line search", "[minimise]") {
-  const auto run = [](auto& p, Eigen::VectorXd x) {
+TEST_CASE("CG and lbfgs-lean never raise the energy across a line search", "[minimise]") {
+  const lm::Method method = GENERATE(lm::Method::Cg, lm::Method::LbfgsLean);
+  INFO(name(method));
+  const auto run = [method](auto& p, Eigen::VectorXd x) {
     Eigen::VectorXd f(x.size());
     std::vector<double> energies{p.evaluate(x, f)};
     p.evals = 0;
@@ -267,7 +270,7 @@ TEST_CASE("CG never raises the energy across a line search", "[minimise]") {
       energies.push_back(pr.energy);
       return true;
     };
-    const lm::Summary s = lm::cg(p, x, lm::Options{}, cb);
+    const lm::Summary s = lm::minimise(method, p, x, lm::Options{}, cb);
     INFO(s.brief_report());
     CHECK(s.converged());
     REQUIRE(energies.size() >= 2);
@@ -286,11 +289,13 @@ TEST_CASE("CG never raises the energy across a line search", "[minimise]") {
   }
 }
 
-TEST_CASE("CG reports a failed line search and keeps the start", "[minimise]") {
+TEST_CASE("CG and lbfgs-lean report a failed line search and keep the start", "[minimise]") {
+  const lm::Method method = GENERATE(lm::Method::Cg, lm::Method::LbfgsLean);
+  INFO(name(method));
   Uphill p;
   const Eigen::VectorXd x0 = Eigen::Vector4d(0.3, -0.2, 0.1, 0.4);
   Eigen::VectorXd x = x0;
-  const lm::Summary s = lm::cg(p, x, lm::Options{});
+  const lm::Summary s = lm::minimise(method, p, x, lm::Options{});
   CHECK(s.termination == lm::Termination::LineSearchFailed);
   CHECK(x == x0);
   CHECK(s.energy == Approx(0.5 * x0.squaredNorm()));

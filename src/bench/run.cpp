@@ -264,6 +264,7 @@ std::vector<MethodSpec> suite_methods(long budget) {
           {"fire2006", lm::Method::Fire2006, o},
           {"cg", lm::Method::Cg, o},
           {"lbfgs", lm::Method::Lbfgs, o},
+          {"lbfgs-lean", lm::Method::LbfgsLean, o},
           {"newton", lm::Method::Newton, o}};
 }
 

@@ -314,7 +314,7 @@ Command add_decompress(CLI::App& app) {
   sub->add_option("--md-max-steps", c.md.max_steps, "Quench MD step budget")->capture_default_str();
   sub->add_option("--history", c.history, "Contact history: static, reset=K or none")->capture_default_str();
   sub->add_option("--minimiser", args->minimiser,
-                  "Minimiser of every relaxation: fire, cg, lbfgs or newton (default: fire without "
+                  "Minimiser of every relaxation: fire, cg, lbfgs, lbfgs-lean or newton (default: fire without "
                   "friction, cg in passes with it)");
   sub->add_option("--kt-ratio", c.kt_ratio, "Tangential over normal stiffness k_t / k_n")->capture_default_str();
   sub->add_option("--tol", c.minimiser.tol, "Max force relative to the mean normal force at convergence")->capture_default_str();

@@ -63,7 +63,7 @@ Command add_minimise(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("minimise", "Relax a state at fixed box");
   sub->add_option("state", args->input, "Input state (loosepack-state/1 JSON)")->required();
   sub->add_option("--out", args->output, "Output state")->required();
-  sub->add_option("--minimiser", args->settings.minimiser, "fire, cg, lbfgs, newton or damped (also fire2006)")->capture_default_str();
+  sub->add_option("--minimiser", args->settings.minimiser, "fire, cg, lbfgs (NLopt), lbfgs-lean, newton or damped (also fire2006)")->capture_default_str();
   sub->add_option("--friction-solver", args->settings.friction_solver,
                   "With friction: auto, coulomb (the minimiser on the Coulomb-law force) or passes "
                   "(outer passes on the incremental potential of frozen slip limits); auto is "

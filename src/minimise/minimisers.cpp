@@ -13,6 +13,7 @@ std::optional<Method> parse_method(std::string_view name) {
   if (name == "fire") return Method::Fire;
   if (name == "cg") return Method::Cg;
   if (name == "lbfgs") return Method::Lbfgs;
+  if (name == "lbfgs-lean") return Method::LbfgsLean;
   if (name == "fire2006") return Method::Fire2006;
   if (name == "newton") return Method::Newton;
   if (name == "damped") return Method::Damped;
@@ -24,6 +25,7 @@ std::string_view to_string(Method m) {
     case Method::Fire: return "fire";
     case Method::Cg: return "cg";
     case Method::Lbfgs: return "lbfgs";
+    case Method::LbfgsLean: return "lbfgs-lean";
     case Method::Fire2006: return "fire2006";
     case Method::Newton: return "newton";
     case Method::Damped: return "damped";
@@ -101,6 +103,8 @@ bool Options::is_valid(std::string* why) const {
   c.require(cg_max_line_evals >= 1, "cg_max_line_evals", ">= 1", cg_max_line_evals);
 
   c.require(lbfgs_memory >= 1, "lbfgs_memory", ">= 1", lbfgs_memory);
+  c.require(lbfgs_curvature > cg_armijo && lbfgs_curvature < 1.0, "lbfgs_curvature",
+            "in (cg_armijo, 1)", lbfgs_curvature);
   c.require(lbfgs_max_restarts >= 0, "lbfgs_max_restarts", ">= 0", lbfgs_max_restarts);
   c.require(newton_shift > 0.0 && newton_shift < 1.0, "newton_shift", "in (0, 1)", newton_shift);
   c.require(newton_max_backtracks >= 0, "newton_max_backtracks", ">= 0", newton_max_backtracks);

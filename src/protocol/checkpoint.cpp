@@ -14,13 +14,13 @@ namespace loosepack {
 namespace minimise {
 NLOHMANN_JSON_SERIALIZE_ENUM(Method, {{Method::Fire, "fire"}, {Method::Cg, "cg"}, {Method::Lbfgs, "lbfgs"},
                                      {Method::Fire2006, "fire2006"}, {Method::Newton, "newton"},
-                                     {Method::Damped, "damped"}})
+                                     {Method::Damped, "damped"}, {Method::LbfgsLean, "lbfgs-lean"}})
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Options, tol, abs_tol, max_force_evals, stall_window, max_step,
                                    fire_dt0, fire_dt_max_factor, fire_dt_min_factor, fire_n_delay,
                                    fire_f_inc, fire_f_dec, fire_alpha0, fire_f_alpha,
                                    fire_n_negative_max, fire_initial_delay, cg_restart, cg_armijo,
                                    cg_curvature, cg_max_line_evals, lbfgs_memory,
-                                   lbfgs_max_restarts)
+                                   lbfgs_max_restarts, lbfgs_curvature)
 }  // namespace minimise
 
 namespace md {
@@ -105,6 +105,13 @@ DecompressionConfig config_from_json(const nlohmann::json& j, const std::string&
     json with = j;
     if (!j.contains("prep_relaxation")) with["prep_relaxation"] = DecompressionConfig{}.prep_relaxation;
     if (!j.contains("md")) with["md"] = DecompressionConfig{}.md;
+    return config_from_json(with, source);
+  }
+  // Runs started before lbfgs-lean existed never used its line-search setting.
+  if (j.is_object() && j.contains("minimiser") && j["minimiser"].is_object() &&
+      !j["minimiser"].contains("lbfgs_curvature")) {
+    json with = j;
+    with["minimiser"]["lbfgs_curvature"] = minimise::Options{}.lbfgs_curvature;
     return config_from_json(with, source);
   }
   // Runs started before size distributions existed had the default diameters.

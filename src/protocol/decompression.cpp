@@ -343,8 +343,8 @@ minimise::Method decompression_minimiser(const std::string& name) {
   const auto method = minimise::parse_method(name);
   // The protocol's relaxers; other methods (benchmark variants) are not.
   if (!method || (*method != Method::Fire && *method != Method::Cg && *method != Method::Lbfgs &&
-                  *method != Method::Newton))
-    throw InputError(fmt::format("--minimiser must be fire, cg, lbfgs or newton, got '{}'", name));
+                  *method != Method::LbfgsLean && *method != Method::Newton))
+    throw InputError(fmt::format("--minimiser must be fire, cg, lbfgs, lbfgs-lean or newton, got '{}'", name));
   return *method;
 }
 

@@ -14,7 +14,7 @@ namespace loosepack {
 minimise::Method RelaxSettings::validated_method() const {
   const auto method = minimise::parse_method(minimiser);
   if (!method)
-    throw InputError(fmt::format("--minimiser must be fire, cg, lbfgs, damped, fire2006 or newton, got '{}'", minimiser));
+    throw InputError(fmt::format("--minimiser must be fire, cg, lbfgs, lbfgs-lean, damped, fire2006 or newton, got '{}'", minimiser));
   if (friction_solver != "auto" && friction_solver != "coulomb" && friction_solver != "passes")
     throw InputError(fmt::format("--friction-solver must be auto, coulomb or passes, got '{}'", friction_solver));
   std::string why;
@@ -53,7 +53,8 @@ RelaxOutcome relax_state(Packing<D>& p, const RelaxSettings& s, const minimise::
   RelaxOutcome out;
   out.method = s.validated_method();
   const Method method = out.method;
-  const bool energy_method = method == Method::Cg || method == Method::Lbfgs || method == Method::Newton;
+  const bool energy_method = method == Method::Cg || method == Method::Lbfgs || method == Method::LbfgsLean ||
+                             method == Method::Newton;
   const bool passes = s.friction_solver == "passes" || (s.friction_solver == "auto" && energy_method);
   if (p.frictional() && energy_method && !passes)
     throw InputError(fmt::format("--minimiser {} needs an energy: with friction it runs on the "

@@ -169,7 +169,7 @@ def test_analyse_equals_cli(tmp_path):
     (lambda: loosepack.decompress(dim=2, n=0), "n must be at least 2, got 0"),
     (lambda: loosepack.decompress(dim=2, n=32, mu=-1), "mu must be >= 0, got -1"),
     (lambda: loosepack.decompress(dim=2, n=32, phi_init=1.5), "phi-init must lie in (0, 1), got 1.5"),
-    (lambda: loosepack.decompress(dim=2, n=32, minimiser="newt"), "--minimiser must be fire, cg, lbfgs or newton"),
+    (lambda: loosepack.decompress(dim=2, n=32, minimiser="newt"), "--minimiser must be fire, cg, lbfgs, lbfgs-lean or newton"),
     (lambda: loosepack.relax(loosepack.random_state(2, 8), tol=math.nan), "tol"),
     (lambda: loosepack.relax(loosepack.random_state(2, 8), minimiser="bfgs"), "--minimiser must be"),
     (lambda: loosepack.State(np.full((4, 2), math.nan), np.ones(4), 4.0), "nan"),

@@ -9,6 +9,7 @@
 #include "loosepack/minimise/cg.hpp"
 #include "loosepack/minimise/damped.hpp"
 #include "loosepack/minimise/fire.hpp"
+#include "loosepack/minimise/lbfgs.hpp"
 #include "loosepack/minimise/lbfgs_nlopt.hpp"
 #include "loosepack/minimise/newton.hpp"
 #include "loosepack/minimise/options.hpp"
@@ -40,6 +41,7 @@ Summary minimise(Method method, P& problem, Eigen::VectorXd& x, const Options& o
     case Method::Fire: return fire(problem, x, o, cb);
     case Method::Cg: return cg(problem, x, o, cb);
     case Method::Lbfgs: return lbfgs(problem, x, o, cb);
+    case Method::LbfgsLean: return lbfgs_lean(problem, x, o, cb);
     case Method::Damped: return damped(problem, x, o, cb);
     case Method::Fire2006: {
       Summary s = fire(problem, x, fire_2006(o), cb);

@@ -51,7 +51,8 @@ concept AnchoredEnergy = requires(P& p, const P& cp, const Eigen::VectorXd& x) {
 // Fire2006: FIRE with the original parameters (Bitzek et al., PRL 97, 170201, 2006), see
 // fire_2006(). Newton: newton.hpp, on frictionless systems and on Pi of frictional ones. Damped:
 // damped dynamics (damped.hpp), which the frictional preparation also uses where FIRE stalls.
-enum class Method { Fire, Cg, Lbfgs, Fire2006, Newton, Damped };
+// LbfgsLean: L-BFGS of the project's own (lbfgs.hpp); Lbfgs: NLopt's.
+enum class Method { Fire, Cg, Lbfgs, Fire2006, Newton, Damped, LbfgsLean };
 std::optional<Method> parse_method(std::string_view name);
 std::string_view to_string(Method m);
 
@@ -101,6 +102,9 @@ struct Options {
   // round-off, as long as the previous run made progress.
   int lbfgs_memory = 10;
   int lbfgs_max_restarts = 50;
+  // lbfgs-lean's line search: |F(a).h| <= this |F(0).h| (the CG's, cg_curvature, is
+  // tighter; L-BFGS's unit step mostly meets a loose one at once).
+  double lbfgs_curvature = 0.9;
 
   // Newton polisher: (H + lambda I) dx = F from lambda = newton_shift x max_j sum_i |H_ij|, raised
   // tenfold while CHOLMOD's Cholesky fails and a hundredfold when newton_max_backtracks

@@ -99,7 +99,7 @@ struct GivenSettings {
   bool friction_solver = false;
 };
 
-// The minimiser of a decompression's relaxations by name (fire, cg, lbfgs or newton); throws
+// The minimiser of a decompression's relaxations by name (fire, cg, lbfgs, lbfgs-lean or newton); throws
 // InputError naming the bad value.
 minimise::Method decompression_minimiser(const std::string& name);
 

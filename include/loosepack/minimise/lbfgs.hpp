@@ -1,0 +1,117 @@
+#pragma once
+// L-BFGS of the project's own (Nocedal, Math. Comp. 35, 773, 1980: the two-loop recursion)
+// with the line search of the CG, which works on the directional derivative of the force
+// rather than on energy differences. Its vector work is the recursion's 4 m passes over
+// contiguous storage, against NLopt's (lbfgs_nlopt.hpp), whose own bookkeeping costs more
+// than the force at large N; NLopt's stays as the peer.
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "loosepack/minimise/cg.hpp"
+#include "loosepack/minimise/options.hpp"
+
+namespace loosepack::minimise {
+
+// Minimises from x (in/out). On return x is the last accepted state; the summary describes
+// that state.
+template <Problem P>
+Summary lbfgs_lean(P& problem, Eigen::VectorXd& x, const Options& o, const Callback& cb = {}) {
+  detail::Monitor mon(Method::LbfgsLean, o, cb);
+  const Eigen::Index n = x.size();
+  if (static_cast<Eigen::Index>(problem.size()) != n)
+    throw std::invalid_argument("lbfgs-lean: x and problem differ in size");
+
+  const int m = std::max(1, o.lbfgs_memory);
+  // Pairs s = x_{k+1} - x_k and y = F_k - F_{k+1} (the change of the gradient) in a ring of
+  // m columns, the newest at `newest`, with s.y and y.y.
+  Eigen::MatrixXd s(n, m), y(n, m);
+  std::vector<double> rho(static_cast<std::size_t>(m)), yy(static_cast<std::size_t>(m)),
+      alpha(static_cast<std::size_t>(m));
+  int stored = 0, newest = -1;
+
+  Eigen::VectorXd f(n), f0(n), f_lo(n), h(n), x0(n);
+  detail::Measure cur;
+  if (auto ended = detail::start_run(problem, x, f, mon, cur)) return *ended;
+
+  // The line search's curvature condition: loose, as L-BFGS's unit step is usually good.
+  Options line = o;
+  line.cg_curvature = o.lbfgs_curvature;
+
+  // h = H F by the two-loop recursion with H_0 = gamma I, gamma = s.y / y.y of the newest
+  // pair (Eigen's vectorised passes, 4 per stored pair). Returns h.F.
+  const auto direction = [&]() {
+    const auto back = [&](int k) { return (newest + m - k) % m; };  // the k-th newest pair
+    h = f;
+    for (int k = 0; k < stored; ++k) {
+      const int c = back(k);
+      alpha[c] = rho[c] * s.col(c).dot(h);
+      h.noalias() -= alpha[c] * y.col(c);
+    }
+    h *= 1.0 / (rho[newest] * yy[newest]);
+    for (int k = stored - 1; k >= 0; --k) {
+      const int c = back(k);
+      h.noalias() += (alpha[c] - rho[c] * y.col(c).dot(h)) * s.col(c);
+    }
+    return h.dot(f);
+  };
+
+  bool steepest_next = true;
+  for (;;) {
+    bool steepest = steepest_next || stored == 0;
+    double g0 = 0.0;
+    if (!steepest) {
+      g0 = direction();
+      if (!(g0 > 0.0)) steepest = true;  // not downhill: the memory misleads
+    }
+    if (steepest) {
+      h = f;
+      g0 = f.squaredNorm();
+      stored = 0;
+    }
+    steepest_next = false;
+
+    x0 = x;
+    f0 = f;
+    // The unit step, or less where it would move a particle further than max_step; along the
+    // force, which has no scale, max_step itself.
+    const double cap = o.max_step / problem.max_block_norm(h);
+    const double a = steepest ? cap : std::min(1.0, cap);
+    if (!(a > 0.0 && std::isfinite(a))) return mon.finish(Termination::LineSearchFailed, cur);
+
+    const detail::LineResult r = detail::cg_line_search(problem, mon, line, x0, f0, cur, h, g0, a, x, f, f_lo);
+    switch (r.outcome) {
+      case detail::LineOutcome::BudgetExhausted:
+        return mon.finish(Termination::BudgetExhausted, r.at);
+      case detail::LineOutcome::Diverged:
+        return mon.finish(Termination::Diverged, r.at);
+      case detail::LineOutcome::Failed:
+        if (steepest) return mon.finish(Termination::LineSearchFailed, r.at);
+        steepest_next = true;  // forget the memory and try along the force
+        continue;
+      case detail::LineOutcome::Accepted:
+        break;
+    }
+    cur = r.at;
+    // The new pair, kept only with positive curvature (s.y > 0), as BFGS needs.
+    const int next = (newest + 1) % m;
+    s.col(next) = x - x0;
+    y.col(next) = f0 - f;
+    const double sy = s.col(next).dot(y.col(next));
+    const double yy_next = y.col(next).squaredNorm();
+    if (sy > 0.0 && std::isfinite(sy) && yy_next > 0.0) {
+      rho[next] = 1.0 / sy;
+      yy[next] = yy_next;
+      newest = next;
+      stored = std::min(stored + 1, m);
+    } else if (stored == m) {
+      stored = m - 1;  // the oldest pair, in column next, was overwritten
+    }
+    if (auto t = mon.end_iteration(cur)) return mon.finish(*t, cur);
+  }
+}
+
+}  // namespace loosepack::minimise
