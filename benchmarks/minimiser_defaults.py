@@ -25,14 +25,12 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 BUILT_IN = """fire
-fire half_step_back=0
 fire n_delay=5
-fire n_delay=5 half_step_back=0
-fire alpha0=0.1 n_delay=5 half_step_back=0 initial_delay=0 dt_min_factor=1e-6
+fire half_step_back=0
 fire2006
 cg
-cg cg_curvature=0.4
-cg cg_restart=50
+lbfgs
+lbfgs-lean
 """
 CLASSES = [(3, 0.65), (3, 0.70), (2, 0.86), (2, 0.90)]
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include <Eigen/Core>
@@ -125,6 +126,24 @@ LineResult cg_line_search(P& problem, Monitor& mon, const Options& o,
   return settle_on_best(LineOutcome::Failed);
 }
 
+// What a search-direction method does with a line search's outcome: the run ends on an
+// exhausted budget, a divergence or a failed search along the force itself; a failed search
+// along another direction sets *retry (to try along the force); an accepted one goes on.
+inline std::optional<Summary> after_line_search(const LineResult& r, bool steepest, Monitor& mon,
+                                                bool* retry) {
+  *retry = false;
+  switch (r.outcome) {
+    case LineOutcome::BudgetExhausted: return mon.finish(Termination::BudgetExhausted, r.at);
+    case LineOutcome::Diverged: return mon.finish(Termination::Diverged, r.at);
+    case LineOutcome::Failed:
+      if (steepest) return mon.finish(Termination::LineSearchFailed, r.at);
+      *retry = true;
+      return std::nullopt;
+    case LineOutcome::Accepted: return std::nullopt;
+  }
+  return std::nullopt;
+}
+
 }  // namespace detail
 
 // Minimises from x (in/out). On return x is the last accepted state (the line-search start
@@ -176,19 +195,13 @@ Summary cg(P& problem, Eigen::VectorXd& x, const Options& o, const Callback& cb 
 
     const detail::LineResult r =
         detail::cg_line_search(problem, mon, o, x0, f0, cur, h, g0, a, x, f, f_lo);
-    switch (r.outcome) {
-      case detail::LineOutcome::BudgetExhausted:
-        return mon.finish(Termination::BudgetExhausted, r.at);
-      case detail::LineOutcome::Diverged:
-        return mon.finish(Termination::Diverged, r.at);
-      case detail::LineOutcome::Failed:
-        if (steepest) return mon.finish(Termination::LineSearchFailed, r.at);
-        // A conjugate direction can be poor; retry once along the force itself.
-        steepest_next = true;
-        a_prev = 0.0;
-        continue;
-      case detail::LineOutcome::Accepted:
-        break;
+    bool retry = false;
+    if (auto ended = detail::after_line_search(r, steepest, mon, &retry)) return *ended;
+    if (retry) {
+      // A conjugate direction can be poor; retry once along the force itself.
+      steepest_next = true;
+      a_prev = 0.0;
+      continue;
     }
     cur = r.at;
     a_prev = r.step;

@@ -83,17 +83,11 @@ Summary lbfgs_lean(P& problem, Eigen::VectorXd& x, const Options& o, const Callb
     if (!(a > 0.0 && std::isfinite(a))) return mon.finish(Termination::LineSearchFailed, cur);
 
     const detail::LineResult r = detail::cg_line_search(problem, mon, line, x0, f0, cur, h, g0, a, x, f, f_lo);
-    switch (r.outcome) {
-      case detail::LineOutcome::BudgetExhausted:
-        return mon.finish(Termination::BudgetExhausted, r.at);
-      case detail::LineOutcome::Diverged:
-        return mon.finish(Termination::Diverged, r.at);
-      case detail::LineOutcome::Failed:
-        if (steepest) return mon.finish(Termination::LineSearchFailed, r.at);
-        steepest_next = true;  // forget the memory and try along the force
-        continue;
-      case detail::LineOutcome::Accepted:
-        break;
+    bool retry = false;
+    if (auto ended = detail::after_line_search(r, steepest, mon, &retry)) return *ended;
+    if (retry) {
+      steepest_next = true;  // forget the memory and try along the force
+      continue;
     }
     cur = r.at;
     // The new pair, kept only with positive curvature (s.y > 0), as BFGS needs.
