@@ -36,6 +36,12 @@ expect 0 "" -- export "$work/relaxed.json" --xyz "$work/relaxed.xyz"
 expect 1 "did not converge" -- minimise "$scenes/s3d_065.json" --out "$work/b.json" --max-evals 10
 # Damped dynamics finishes a state FIRE left part-relaxed (residual ~3e-4).
 expect 1 "did not converge" -- minimise "$scenes/s2d_086.json" --out "$work/part.json" --max-evals 3000
+# loosepack's own L-BFGS relaxes a shared scene and reports itself, and a decompression runs on it.
+expect 0 "" -- minimise "$scenes/s2d_086.json" --minimiser lbfgs-lean --out "$work/lean.json" --report "$work/lean.report.json" --quiet
+grep -q '"minimiser": "lbfgs-lean"' "$work/lean.report.json" && grep -q '"converged": true' "$work/lean.report.json" &&
+  pass || fail "minimise --minimiser lbfgs-lean did not report a converged lbfgs-lean run"
+expect 0 "" -- decompress --dim 2 --n 32 --minimiser lbfgs-lean --out "$work/lean-run" --quiet
+grep -q '"minimiser": "lbfgs-lean"' "$work/lean-run/summary.json" && pass || fail "decompress summary lacks lbfgs-lean"
 expect 0 "" -- minimise "$work/part.json" --minimiser damped --out "$work/finished.json" --report "$work/damped.json" --quiet
 grep -q '"minimiser": "damped"' "$work/damped.json" && grep -q '"converged": true' "$work/damped.json" &&
   pass || fail "damped dynamics did not finish a part-relaxed state"
