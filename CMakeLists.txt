@@ -22,6 +22,7 @@ find_package(NLopt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(OpenMP REQUIRED)  # threads for the force loop and the vector work (core/parallel.hpp)
 find_package(spectra REQUIRED)  # header-only shift-invert Lanczos for the rigidity analysis
 
 # SuiteSparse 5 ships no CMake package on Debian 12: find its libraries directly.
@@ -34,6 +35,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 
 add_library(loosepack_core
   src/core/packing.cpp
+  src/core/parallel.cpp
   src/core/memory_limit.cpp
   src/core/size_distribution.cpp
   src/neighbor/verlet_list.cpp
@@ -86,9 +88,11 @@ add_custom_target(build_info ALL
 add_dependencies(loosepack_core build_info)
 target_include_directories(loosepack_core PUBLIC include ${CMAKE_BINARY_DIR}/generated
   PRIVATE ${SUITESPARSE_INCLUDE_DIR})
-target_link_libraries(loosepack_core PUBLIC Eigen3::Eigen NLopt::nlopt nlohmann_json::nlohmann_json fmt::fmt
+target_link_libraries(loosepack_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX NLopt::nlopt nlohmann_json::nlohmann_json fmt::fmt
   ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 target_link_libraries(loosepack_core PRIVATE Spectra::Spectra)
+# Eigen's own OpenMP products would split sums by the thread count.
+target_compile_definitions(loosepack_core PUBLIC EIGEN_DONT_PARALLELIZE)
 
 # The Python module (python/): Debian's interpreter and pybind11; skipped when either is missing.
 set(LOOSEPACK_PYTHON_MODULE OFF)

@@ -12,6 +12,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "loosepack/core/parallel.hpp"
 #include "loosepack/energy/system.hpp"
 #include "loosepack/minimise/fire.hpp"
 
@@ -101,6 +102,16 @@ void force_evaluation_sorted(benchmark::State& state) {
 template <int D>
 void force_evaluation_relaxed(benchmark::State& state) {
   time_evaluations<D>(state, relaxed_scene<D>(static_cast<int>(state.range(0))));
+}
+
+// The relaxed scene on 1 or 2 threads (wall time): the threaded loop and its gather.
+template <int D>
+void force_evaluation_threads(benchmark::State& state) {
+  const Packing<D> p = relaxed_scene<D>(static_cast<int>(state.range(0)));
+  const int saved = parallel::threads();
+  parallel::set_threads(static_cast<int>(state.range(1)));
+  time_evaluations<D>(state, p);
+  parallel::set_threads(saved);
 }
 
 // The relaxed scene with friction and a committed spring on every contact: the system
@@ -256,6 +267,10 @@ BENCHMARK_TEMPLATE(force_evaluation_relaxed, 3)->Arg(1024)->Arg(16384)
     ->ComputeStatistics("min", fastest);
 BENCHMARK_TEMPLATE(force_evaluation_relaxed, 2)->Arg(1024)->Arg(16384)
     ->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(force_evaluation_threads, 3)->ArgsProduct({{16384, 65536}, {1, 2}})
+    ->UseRealTime()->ComputeStatistics("min", fastest);
+BENCHMARK_TEMPLATE(force_evaluation_threads, 2)->ArgsProduct({{16384, 65536}, {1, 2}})
+    ->UseRealTime()->ComputeStatistics("min", fastest);
 BENCHMARK_TEMPLATE(force_evaluation_frictional, 3)->Arg(1024)->Arg(16384)
     ->ComputeStatistics("min", fastest);
 BENCHMARK_TEMPLATE(force_evaluation_frictional, 2)->Arg(1024)->Arg(16384)

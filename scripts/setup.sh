@@ -15,7 +15,7 @@ cd "$(dirname "$0")/.."
 # runs and python3-pytest tests (tests/python; python3-ase: its XYZ files both ways).
 packages=(build-essential python3 cmake libeigen3-dev libnlopt-cxx-dev libsuitesparse-dev catch2
           libcli11-dev nlohmann-json3-dev libfmt-dev libbenchmark-dev libspectra-dev
-          libopenblas0-pthread python3-matplotlib lammps clang libclang-rt-14-dev llvm-14
+          libopenblas0-pthread libomp-dev python3-matplotlib lammps clang libclang-rt-14-dev llvm-14
           pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-ase)
 sudo=""
 [ "$(id -u)" -ne 0 ] && sudo="sudo"

@@ -11,6 +11,8 @@ namespace loosepack::cli {
 struct Command {
   CLI::App* app;
   std::function<int()> run;
+  // Threads when --threads is not given: 0 for every core.
+  int default_threads = 0;
 };
 
 Command add_decompress(CLI::App& app);

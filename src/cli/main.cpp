@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "loosepack/build_info.hpp"
 #include "loosepack/core/errors.hpp"
+#include "loosepack/core/parallel.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"loosepack: jammed packings of soft spheres (3D) and discs (2D)", "loosepack"};
@@ -24,6 +25,14 @@ int main(int argc, char** argv) {
       loosepack::cli::add_sweep(app),
       loosepack::cli::add_aggregate(app),
   };
+  int threads = 0;
+  for (const auto& command : commands)
+    command.app
+        ->add_option("--threads", threads,
+                     command.default_threads == 1
+                         ? "Threads of each run (default 1: runs go in parallel)"
+                         : "Threads (default: every core); results are the same for any count")
+        ->check(CLI::Range(1, 4096));
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
@@ -38,8 +47,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    for (const auto& command : commands)
-      if (command.app->parsed()) return command.run();
+    for (const auto& command : commands) {
+      if (!command.app->parsed()) continue;
+      const int fallback = command.default_threads > 0 ? command.default_threads
+                                                       : loosepack::parallel::available_threads();
+      loosepack::parallel::set_threads(threads > 0 ? threads : fallback);
+      return command.run();
+    }
     return 2;
   } catch (const loosepack::InputError& e) {
     fmt::print(stderr, "loosepack: bad input: {}\n", e.what());

@@ -16,6 +16,7 @@
 
 #include "commands.hpp"
 #include "loosepack/core/errors.hpp"
+#include "loosepack/core/parallel.hpp"
 #include "loosepack/io/atomic_file.hpp"
 #include "loosepack/io/state_json.hpp"
 #include "loosepack/sweep/machine.hpp"
@@ -62,6 +63,7 @@ sweep::Plan plan_of(const SweepArgs& a, const CLI::App* sub) {
   plan.preps = a.preps;
   plan.histories = a.histories;
   plan.commit_interval = a.commit_interval;
+  plan.threads = parallel::threads();
   return plan;
 }
 
@@ -183,7 +185,7 @@ Command add_sweep(CLI::App& app) {
                   "Seconds between rewrites of sweep.json (its time record) while runs are in flight")
       ->capture_default_str();
   sub->add_flag("--quiet", a.quiet, "No line per run");
-  return {sub, [args, sub]() { return run_sweep(*args, sub); }};
+  return {sub, [args, sub]() { return run_sweep(*args, sub); }, 1};
 }
 
 }  // namespace loosepack::cli

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "loosepack/core/errors.hpp"
+#include "loosepack/core/parallel.hpp"
 
 namespace loosepack {
 
@@ -165,32 +166,38 @@ void System<D, T>::refresh(const Eigen::VectorXd& x) {
     // evaluation, whose positions are in the lines being written, rather than with the
     // positions at the selection, which would be one more array to stream: the sum of the
     // largest moves of each evaluation bounds every particle's move since the selection.
-    double worst = 0.0;
-    for (int p = 0; p < particles_; ++p) {
-      // The input is in any order: fetch ahead, for systems larger than the caches.
-      if (p + prefetch_distance < particles_)
-        __builtin_prefetch(in + D * order[p + prefetch_distance]);
-      const double* xi = in + D * order[p];
-      double d2 = 0.0;
-      for (int k = 0; k < D; ++k) {
-        const double d = xi[k] - out[p].x[k];
-        d2 += d * d;
-        out[p].x[k] = xi[k];
+    const int n = particles_;
+    const double worst = parallel::max_over(n, [&](Eigen::Index begin, Eigen::Index end) {
+      double largest = 0.0;
+      for (int p = static_cast<int>(begin); p < end; ++p) {
+        // The input is in any order: fetch ahead, for systems larger than the caches.
+        if (p + prefetch_distance < n) __builtin_prefetch(in + D * order[p + prefetch_distance]);
+        const double* xi = in + D * order[p];
+        double d2 = 0.0;
+        for (int k = 0; k < D; ++k) {
+          const double d = xi[k] - out[p].x[k];
+          d2 += d * d;
+          out[p].x[k] = xi[k];
+        }
+        largest = std::max(largest, d2);
       }
-      worst = std::max(worst, d2);
-    }
+      return largest;
+    });
     travel_ += std::sqrt(worst);
     select = travel_ > 0.5 * inner_skin_;
   }
   if (select && !build) {
     // New candidates come from the list while it holds every pair within the inner skin.
     const ListParticle<D>* ref = list_.reference().data();
-    double worst = 0.0;
-    for (int p = 0; p < particles_; ++p) {
-      double d2 = 0.0;
-      for (int k = 0; k < D; ++k) d2 += (out[p].x[k] - ref[p].x[k]) * (out[p].x[k] - ref[p].x[k]);
-      worst = std::max(worst, d2);
-    }
+    const double worst = parallel::max_over(particles_, [&](Eigen::Index begin, Eigen::Index end) {
+      double largest = 0.0;
+      for (Eigen::Index p = begin; p < end; ++p) {
+        double d2 = 0.0;
+        for (int k = 0; k < D; ++k) d2 += (out[p].x[k] - ref[p].x[k]) * (out[p].x[k] - ref[p].x[k]);
+        largest = std::max(largest, d2);
+      }
+      return largest;
+    });
     const double slack = 0.5 * (skin_ - inner_skin_);
     build = worst > slack * slack;
   }
@@ -304,21 +311,19 @@ inline void add_pair_force(double* fi, double* fj, const Vec<D>& n, double fn) {
 
 }  // namespace
 
-// The one pair loop: calls visit(index, pair, n, distance, overlap) for every overlapping
-// pair, in list order; index is the pair's position in neighbour_list().ordered_pairs(), pair
-// holds internal indices. It screens the candidates only, most of which touch (the inner
-// skin is small), so the branch on touching is mostly taken and cheap even for lists too
-// long for the predictor to learn; over the whole list it would be close to a coin flip.
+// The one pair loop over candidates [begin, end): calls visit(m, pair, n, distance, overlap)
+// for every overlapping pair, in list order; m is the candidate's position in
+// neighbour_list().candidates(), pair holds internal indices. It screens the candidates
+// only, most of which touch (the inner skin is small), so the branch on touching is mostly
+// taken and cheap even for lists too long for the predictor to learn; over the whole list
+// it would be close to a coin flip.
 template <int D, class T>
 template <class Visit, class VisitOpen>
-void System<D, T>::for_each_pair(const Eigen::VectorXd& x, Visit&& visit, VisitOpen&& visit_open) {
-  refresh(x);
+void System<D, T>::for_candidates(int begin, int end, Visit&& visit, VisitOpen&& visit_open) {
   const ListParticle<D>* particle = internal_.data();
   const ListParticle<D>* shifts = list_.shift_records().data();
   const CompactPair* candidate = list_.candidates().data();
-  const int* pair_of = list_.candidate_pairs().data();
-  const int candidate_count = static_cast<int>(list_.candidates().size());
-  for (int m = 0; m < candidate_count; ++m) {
+  for (int m = begin; m < end; ++m) {
     const CompactPair& pair = candidate[m];
     const PairGeometry<D> g(particle[pair.i], shifts[pair.image], particle[pair.j]);
     const bool touching = g.touching();
@@ -328,14 +333,33 @@ void System<D, T>::for_each_pair(const Eigen::VectorXd& x, Visit&& visit, VisitO
       const double dist = g.distance();
       Vec<D> n = Vec<D>::UnitX();
       if (dist > 0.0) g.normal(1.0 / dist, n.data());
-      visit_open(pair_of[m], pair, n, dist, g.reach() - dist);
+      visit_open(m, pair, n, dist, g.reach() - dist);
       continue;
     }
     const double dist = g.distance();
     Vec<D> n = Vec<D>::UnitX();
     // Coincident centres have no normal; any fixed direction keeps the force finite.
     if (dist > 0.0) g.normal(1.0 / dist, n.data());
-    visit(pair_of[m], pair, n, dist, g.reach() - dist);
+    visit(m, pair, n, dist, g.reach() - dist);
+  }
+}
+
+// The same over every candidate at x, with index the pair's position in
+// neighbour_list().ordered_pairs().
+template <int D, class T>
+template <class Visit, class VisitOpen>
+void System<D, T>::for_each_pair(const Eigen::VectorXd& x, Visit&& visit, VisitOpen&& visit_open) {
+  refresh(x);
+  const int* pair_of = list_.candidate_pairs().data();
+  const int candidate_count = static_cast<int>(list_.candidates().size());
+  const auto visit_listed = [&](int m, const CompactPair& pair, const Vec<D>& n, double dist,
+                                double overlap) { visit(pair_of[m], pair, n, dist, overlap); };
+  if constexpr (std::is_same_v<std::decay_t<VisitOpen>, std::nullptr_t>) {
+    for_candidates(0, candidate_count, visit_listed, nullptr);
+  } else {
+    for_candidates(0, candidate_count, visit_listed,
+                   [&](int m, const CompactPair& pair, const Vec<D>& n, double dist,
+                       double overlap) { visit_open(pair_of[m], pair, n, dist, overlap); });
   }
 }
 
@@ -346,34 +370,114 @@ void System<D, T>::for_each_contact(const Eigen::VectorXd& x, Visit&& visit) {
 }
 
 template <int D, class T>
+void System<D, T>::cut_blocks() {
+  const std::vector<CompactPair>& candidates = list_.candidates();
+  const int count = static_cast<int>(candidates.size());
+  const parallel::Blocks blocks = parallel::blocks_of(count);
+  block_rows_.assign(static_cast<std::size_t>(blocks.count) + 1, particles_);
+  block_candidates_.assign(static_cast<std::size_t>(blocks.count) + 1, count);
+  block_rows_[0] = 0;
+  block_candidates_[0] = 0;
+  // Block b starts at the first row (candidates come sorted by i) at or after candidate
+  // b * size, so that each block owns its rows whole.
+  Eigen::Index b = 1;
+  for (int m = 0; m < count && b < blocks.count; ++m) {
+    if (m < blocks.begin(b) || (m > 0 && candidates[static_cast<std::size_t>(m)].i ==
+                                              candidates[static_cast<std::size_t>(m - 1)].i))
+      continue;
+    block_rows_[static_cast<std::size_t>(b)] = candidates[static_cast<std::size_t>(m)].i;
+    block_candidates_[static_cast<std::size_t>(b)] = m;
+    ++b;
+  }
+  block_totals_.resize(static_cast<std::size_t>(blocks.count));
+  spills_.resize(static_cast<std::size_t>(blocks.count));
+  blocks_selection_ = list_.selections();
+}
+
+template <int D, class T>
 double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) {
   if constexpr (T::has_springs) return evaluate_frictional(x, force);
   if (force.size() != size()) force.resize(size());
-  double energy = 0.0, virial = 0.0, sum_fn = 0.0;
-  int contacts = 0;
-  double* f = internal_force_.data();
+  refresh(x);
+  if (blocks_selection_ != list_.selections()) cut_blocks();
+  const int block_count = static_cast<int>(block_totals_.size());
+  const int team = parallel::threads();
   const HarmonicNormal normal = normal_;  // a local copy: the force stores cannot alias it
-  for_each_contact(x, [&](int, const CompactPair& pair, const Vec<D>& n, double dist,
-                          double overlap) {
-    const double fn = normal.force(overlap);
-    add_pair_force<D>(f + force_stride * static_cast<std::ptrdiff_t>(pair.i),
-                      f + force_stride * static_cast<std::ptrdiff_t>(pair.j), n, fn);
-    energy += normal.energy(overlap);
-    virial += fn * dist;
-    sum_fn += fn;
-    ++contacts;
-  });
-  // Back to the input order; the internal forces are left zero for the next evaluation.
+  double* f = internal_force_.data();
   double* out = force.data();
   const int* order = order_.data();
-  for (int p = 0; p < particles_; ++p) {
-    if (p + prefetch_distance < particles_)
-      __builtin_prefetch(out + D * order[p + prefetch_distance], 1);
-    for (int k = 0; k < D; ++k) {
-      out[D * order[p] + k] = f[force_stride * p + k];
-      f[force_stride * p + k] = 0.0;
+
+  // Block b sums its energy, virial, normal forces and contacts in list order and adds its
+  // contacts' forces to the particles of its own rows; a force on a particle of another
+  // block's rows (the j side of a pair across the border) waits in spills_[b].
+  const auto run_block = [&](int b) {
+    const int own_begin = block_rows_[static_cast<std::size_t>(b)];
+    const int own_end = block_rows_[static_cast<std::size_t>(b) + 1];
+    std::vector<Spill>& spill = spills_[static_cast<std::size_t>(b)];
+    spill.clear();
+    BlockTotals t;
+    for_candidates(block_candidates_[static_cast<std::size_t>(b)],
+                   block_candidates_[static_cast<std::size_t>(b) + 1],
+                   [&](int, const CompactPair& pair, const Vec<D>& n, double dist, double overlap) {
+      const double fn = normal.force(overlap);
+      double* fi = f + force_stride * static_cast<std::ptrdiff_t>(pair.i);
+      if (pair.j >= own_begin && pair.j < own_end) {
+        add_pair_force<D>(fi, f + force_stride * static_cast<std::ptrdiff_t>(pair.j), n, fn);
+      } else {
+        Spill& s = spill.emplace_back();
+        s.particle = pair.j;
+        add_pair_force<D>(fi, s.force, n, fn);  // s.force = -fn n
+      }
+      t.energy += normal.energy(overlap);
+      t.virial += fn * dist;
+      t.sum_fn += fn;
+      ++t.contacts;
+    }, nullptr);
+    block_totals_[static_cast<std::size_t>(b)] = t;
+  };
+  // Then the spills, block after block, and the forces back to the input order (the
+  // internal ones left zero for the next evaluation).
+  const auto add_spills = [&] {
+    for (const std::vector<Spill>& spill : spills_)
+      for (const Spill& s : spill)
+        for (int k = 0; k < D; ++k) f[force_stride * s.particle + k] += s.force[k];
+  };
+  const auto copy_out = [&](int begin, int end) {
+    for (int p = begin; p < end; ++p) {
+      if (p + prefetch_distance < end) __builtin_prefetch(out + D * order[p + prefetch_distance], 1);
+      for (int k = 0; k < D; ++k) {
+        out[D * order[p] + k] = f[force_stride * p + k];
+        f[force_stride * p + k] = 0.0;
+      }
+    }
+  };
+  if (team == 1 || block_count == 1) {
+    for (int b = 0; b < block_count; ++b) run_block(b);
+    add_spills();
+    copy_out(0, particles_);
+  } else {
+#pragma omp parallel num_threads(team)
+    {
+#pragma omp for schedule(static)
+      for (int b = 0; b < block_count; ++b) run_block(b);
+#pragma omp single
+      add_spills();
+      const int parts = omp_get_num_threads(), t = omp_get_thread_num();
+      copy_out(static_cast<int>(static_cast<long>(particles_) * t / parts),
+               static_cast<int>(static_cast<long>(particles_) * (t + 1) / parts));
     }
   }
+  BlockTotals all = block_totals_.front();
+  for (std::size_t b = 1; b < block_totals_.size(); ++b) {
+    all.energy += block_totals_[b].energy;
+    all.virial += block_totals_[b].virial;
+    all.sum_fn += block_totals_[b].sum_fn;
+    all.contacts += block_totals_[b].contacts;
+  }
+  const double energy = all.energy;
+  const double virial = all.virial;
+  const double sum_fn = all.sum_fn;
+  const int contacts = all.contacts;
   if (anchored_) {
     gather_internal_x();
     energy_change_ = anchor_.change(list_.pairs(), internal_radii_, internal_x_);
@@ -586,16 +690,23 @@ int System<D, T>::sliding_contacts() const {
 
 template <int D, class T>
 double System<D, T>::max_block_norm(const Eigen::VectorXd& v) const {
-  double largest = 0.0;
   const Eigen::Index positions = static_cast<Eigen::Index>(D) * particles_;
   const Eigen::Index blocks = std::min<Eigen::Index>(v.size(), positions) / D;
-  for (Eigen::Index b = 0; b < blocks; ++b)
-    largest = std::max(largest, v.template segment<D>(D * b).squaredNorm());
+  double largest = parallel::max_over(blocks, [&](Eigen::Index begin, Eigen::Index end) {
+    double block_largest = 0.0;
+    for (Eigen::Index b = begin; b < end; ++b)
+      block_largest = std::max(block_largest, v.template segment<D>(D * b).squaredNorm());
+    return block_largest;
+  });
   if constexpr (T::has_rotations) {
     constexpr int R = rotation_dofs<D>;
     const Eigen::Index rotations = (v.size() - positions) / R;
-    for (Eigen::Index b = 0; b < rotations; ++b)
-      largest = std::max(largest, v.template segment<R>(positions + R * b).squaredNorm());
+    largest = std::max(largest, parallel::max_over(rotations, [&](Eigen::Index begin, Eigen::Index end) {
+      double block_largest = 0.0;
+      for (Eigen::Index b = begin; b < end; ++b)
+        block_largest = std::max(block_largest, v.template segment<R>(positions + R * b).squaredNorm());
+      return block_largest;
+    }));
   }
   return std::sqrt(largest);
 }

@@ -85,6 +85,7 @@ std::vector<Task> tasks_of(const Plan& plan, const std::filesystem::path& out) {
       t.args.insert(t.args.end(), {"--diameters", plan.size_distribution.substr(5)});
     else if (plan.size_distribution != "default")
       t.args.insert(t.args.end(), {"--dist", plan.size_distribution});
+    t.args.insert(t.args.end(), {"--threads", std::to_string(plan.threads)});
     tasks.push_back(std::move(t));
   }
   std::set<std::string> names;

@@ -218,6 +218,9 @@ class System {
   // Points every list pair at its committed spring; after each list build.
   void map_springs();
   // Inlined into each caller so that the visitor's running sums stay in registers.
+  template <class Visit, class VisitOpen>
+  [[gnu::always_inline]] inline void for_candidates(int begin, int end, Visit&& visit,
+                                                    VisitOpen&& visit_open);
   template <class Visit>
   [[gnu::always_inline]] inline void for_each_contact(const Eigen::VectorXd& x, Visit&& visit);
   // The same, with visit_open(index, pair, n, distance, overlap) for the candidates that do
@@ -252,6 +255,24 @@ class System {
   double energy_change_ = 0.0;
   std::vector<double> internal_radii_;
   Eigen::VectorXd internal_x_;
+  // The sums of one fixed block of candidates (parallel::blocks_of), added in block order.
+  struct BlockTotals {
+    double energy = 0.0, virial = 0.0, sum_fn = 0.0;
+    int contacts = 0;
+  };
+  std::vector<BlockTotals> block_totals_;
+  // The force loop runs in fixed blocks of whole rows (parallel::blocks_of the candidates),
+  // recut per selection: block b owns rows [block_rows_[b], block_rows_[b + 1]) and
+  // candidates from block_candidates_[b]. A block adds forces to its own particles; the
+  // rest wait as spills, added block after block.
+  void cut_blocks();
+  struct Spill {
+    int particle;
+    double force[D];  // zero-initialised by emplace_back; minus the pair's fn n
+  };
+  std::vector<int> block_rows_, block_candidates_;
+  std::vector<std::vector<Spill>> spills_;
+  long blocks_selection_ = -1;
   [[no_unique_address]] std::conditional_t<Tangential::has_springs, SpringState<D>, NoSpringState>
       springs_;
 };

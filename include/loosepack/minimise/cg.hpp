@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "loosepack/core/parallel.hpp"
 #include "loosepack/minimise/options.hpp"
 
 namespace loosepack::minimise {
@@ -59,7 +60,7 @@ LineResult cg_line_search(P& problem, Monitor& mon, const Options& o,
   // accepted together with the curvature condition, never alone.
   const auto settle_on_best = [&](LineOutcome outcome) -> LineResult {
     if (lo > 0.0 && m_lo.energy < e0) {
-      x.noalias() = x0 + lo * h;
+      parallel::each(x.size(), [&](auto s) { s(x).noalias() = s(x0) + lo * s(h); });
       f.swap(f_lo);
       return {outcome == LineOutcome::Failed ? LineOutcome::Accepted : outcome, lo, m_lo};
     }
@@ -70,12 +71,12 @@ LineResult cg_line_search(P& problem, Monitor& mon, const Options& o,
 
   for (int k = 0; k < o.cg_max_line_evals; ++k) {
     if (!mon.budget_left()) return settle_on_best(LineOutcome::BudgetExhausted);
-    x.noalias() = x0 + a * h;
+    parallel::each(x.size(), [&](auto s) { s(x).noalias() = s(x0) + a * s(h); });
     mon.count_eval();
     const double e = problem.evaluate(x, f);
     if (!all_finite(e, f)) return settle_on_best(LineOutcome::Diverged);
     const Measure m = measure(problem, e, f);
-    const double g = f.dot(h);
+    const double g = parallel::dot(f, h);
     const bool decrease = sufficient(a, e);
     if (decrease && (std::abs(g) <= o.cg_curvature * g0 || mon.converged(m)))
       return {LineOutcome::Accepted, a, m};
@@ -99,7 +100,7 @@ LineResult cg_line_search(P& problem, Monitor& mon, const Options& o,
       lo = a;
       g_lo = glo_eff = g;
       m_lo = m;
-      f_lo = f;
+      parallel::each(f.size(), [&](auto s) { s(f_lo) = s(f); });
       last = Side::Lo;
     }
 
@@ -170,22 +171,25 @@ Summary cg(P& problem, Eigen::VectorXd& x, const Options& o, const Callback& cb 
     // f0 still holds the force at the previous search's start: F_old of Polak-Ribiere.
     bool steepest = steepest_next || since_restart >= restart_every;
     if (!steepest) {
-      const double ff_old = f0.squaredNorm();
+      const double ff_old = parallel::squared_norm(f0);
       const double beta =
-          ff_old > 0.0 ? std::max(0.0, (f.squaredNorm() - f.dot(f0)) / ff_old) : 0.0;
-      h = f + beta * h;
-      if (!(h.dot(f) > 0.0)) steepest = true;  // not downhill
+          ff_old > 0.0 ? std::max(0.0, (parallel::squared_norm(f) - parallel::dot(f, f0)) / ff_old)
+                       : 0.0;
+      parallel::each(n, [&](auto s) { s(h) = s(f) + beta * s(h); });
+      if (!(parallel::dot(h, f) > 0.0)) steepest = true;  // not downhill
     }
     if (steepest) {
-      h = f;
+      parallel::each(n, [&](auto s) { s(h) = s(f); });
       since_restart = 0;
     }
     ++since_restart;
     steepest_next = false;
 
-    const double g0 = f.dot(h);
-    x0 = x;
-    f0 = f;
+    const double g0 = parallel::dot(f, h);
+    parallel::each(n, [&](auto s) {
+      s(x0) = s(x);
+      s(f0) = s(f);
+    });
 
     // The first trial moves the largest block by max_step, or less if the previous step,
     // scaled by the change in slope, suggests so.

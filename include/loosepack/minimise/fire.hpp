@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "loosepack/core/parallel.hpp"
 #include "loosepack/minimise/options.hpp"
 
 namespace loosepack::minimise {
@@ -38,9 +39,9 @@ Summary fire(P& problem, Eigen::VectorXd& x, const Options& o, const Callback& c
 
   for (long it = 0;; ++it) {
     if (!mon.budget_left()) return mon.finish(Termination::BudgetExhausted, cur);
-    x_prev = x;
+    parallel::each(n, [&](auto s) { s(x_prev) = s(x); });
 
-    if (f.dot(v) > 0.0) {
+    if (parallel::dot(f, v) > 0.0) {
       n_neg = 0;
       if (++n_pos > o.fire_n_delay) {
         dt = std::min(dt * o.fire_f_inc, dt_max);
@@ -56,20 +57,20 @@ Summary fire(P& problem, Eigen::VectorXd& x, const Options& o, const Callback& c
         alpha = o.fire_alpha0;
       }
       // Half the last move back: the state has just overshot the valley floor.
-      if (o.fire_half_step_back) x.noalias() -= 0.5 * dx;
-      v.setZero();
+      if (o.fire_half_step_back) parallel::each(n, [&](auto s) { s(x).noalias() -= 0.5 * s(dx); });
+      parallel::each(n, [&](auto s) { s(v).setZero(); });
     }
 
-    v.noalias() += dt * f;
-    const double f_norm = f.norm();
+    parallel::each(n, [&](auto s) { s(v).noalias() += dt * s(f); });
+    const double f_norm = parallel::norm(f);
     if (f_norm > 0.0) {
-      const double mix = alpha * v.norm() / f_norm;
-      v = (1.0 - alpha) * v + mix * f;
+      const double mix = alpha * parallel::norm(v) / f_norm;
+      parallel::each(n, [&](auto s) { s(v) = (1.0 - alpha) * s(v) + mix * s(f); });
     }
 
-    dx.noalias() = dt * v;
+    parallel::each(n, [&](auto s) { s(dx).noalias() = dt * s(v); });
     detail::cap_move(problem, dx, o.max_step);
-    x += dx;
+    parallel::each(n, [&](auto s) { s(x) += s(dx); });
     if (auto ended = detail::end_move(problem, x, x_prev, f, mon, cur)) return *ended;
   }
 }

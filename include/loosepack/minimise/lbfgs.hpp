@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "loosepack/core/parallel.hpp"
 #include "loosepack/minimise/cg.hpp"
 #include "loosepack/minimise/options.hpp"
 
@@ -45,18 +46,20 @@ Summary lbfgs_lean(P& problem, Eigen::VectorXd& x, const Options& o, const Callb
   // pair (Eigen's vectorised passes, 4 per stored pair). Returns h.F.
   const auto direction = [&]() {
     const auto back = [&](int k) { return (newest + m - k) % m; };  // the k-th newest pair
-    h = f;
+    parallel::each(n, [&](auto seg) { seg(h) = seg(f); });
     for (int k = 0; k < stored; ++k) {
       const int c = back(k);
-      alpha[c] = rho[c] * s.col(c).dot(h);
-      h.noalias() -= alpha[c] * y.col(c);
+      alpha[c] = rho[c] * parallel::dot(s.col(c), h);
+      parallel::each(n, [&](auto seg) { seg(h).noalias() -= alpha[c] * seg(y.col(c)); });
     }
-    h *= 1.0 / (rho[newest] * yy[newest]);
+    const double gamma = 1.0 / (rho[newest] * yy[newest]);
+    parallel::each(n, [&](auto seg) { seg(h) *= gamma; });
     for (int k = stored - 1; k >= 0; --k) {
       const int c = back(k);
-      h.noalias() += (alpha[c] - rho[c] * y.col(c).dot(h)) * s.col(c);
+      const double beta = alpha[c] - rho[c] * parallel::dot(y.col(c), h);
+      parallel::each(n, [&](auto seg) { seg(h).noalias() += beta * seg(s.col(c)); });
     }
-    return h.dot(f);
+    return parallel::dot(h, f);
   };
 
   bool steepest_next = true;
@@ -68,14 +71,16 @@ Summary lbfgs_lean(P& problem, Eigen::VectorXd& x, const Options& o, const Callb
       if (!(g0 > 0.0)) steepest = true;  // not downhill: the memory misleads
     }
     if (steepest) {
-      h = f;
-      g0 = f.squaredNorm();
+      parallel::each(n, [&](auto seg) { seg(h) = seg(f); });
+      g0 = parallel::squared_norm(f);
       stored = 0;
     }
     steepest_next = false;
 
-    x0 = x;
-    f0 = f;
+    parallel::each(n, [&](auto seg) {
+      seg(x0) = seg(x);
+      seg(f0) = seg(f);
+    });
     // The unit step, or less where it would move a particle further than max_step; along the
     // force, which has no scale, max_step itself.
     const double cap = o.max_step / problem.max_block_norm(h);
@@ -92,10 +97,12 @@ Summary lbfgs_lean(P& problem, Eigen::VectorXd& x, const Options& o, const Callb
     cur = r.at;
     // The new pair, kept only with positive curvature (s.y > 0), as BFGS needs.
     const int next = (newest + 1) % m;
-    s.col(next) = x - x0;
-    y.col(next) = f0 - f;
-    const double sy = s.col(next).dot(y.col(next));
-    const double yy_next = y.col(next).squaredNorm();
+    parallel::each(n, [&](auto seg) {
+      seg(s.col(next)) = seg(x) - seg(x0);
+      seg(y.col(next)) = seg(f0) - seg(f);
+    });
+    const double sy = parallel::dot(s.col(next), y.col(next));
+    const double yy_next = parallel::squared_norm(y.col(next));
     if (sy > 0.0 && std::isfinite(sy) && yy_next > 0.0) {
       rho[next] = 1.0 / sy;
       yy[next] = yy_next;

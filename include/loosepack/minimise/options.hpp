@@ -12,6 +12,8 @@
 
 #include <Eigen/Core>
 
+#include "loosepack/core/parallel.hpp"
+
 namespace loosepack::minimise {
 
 // A problem is anything that evaluates an energy and a generalised force (minus the
@@ -203,7 +205,7 @@ Measure measure(const P& p, double energy, const Eigen::VectorXd& f) {
 }
 
 inline bool all_finite(double energy, const Eigen::VectorXd& f) {
-  return std::isfinite(energy) && f.allFinite();
+  return std::isfinite(energy) && parallel::all_finite(f);
 }
 
 // Counts evaluations and iterations, applies the stopping rule, the callback and the stall
@@ -259,7 +261,8 @@ template <Problem P>
 bool cap_move(const P& problem, Eigen::VectorXd& dx, double max_step) {
   const double largest = problem.max_block_norm(dx);
   if (largest <= max_step) return false;
-  dx *= max_step / largest;
+  const double scale = max_step / largest;
+  parallel::each(dx.size(), [&](auto s) { s(dx) *= scale; });
   return true;
 }
 

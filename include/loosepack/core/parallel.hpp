@@ -1,0 +1,121 @@
+#pragma once
+// Threads for the force loop and the minimisers' vector work, with results that do not
+// depend on the thread count. Sums are cut into blocks fixed by the length alone; each block
+// is summed in order and the block sums in block order, and threads only decide who
+// computes which block. Elementwise work and maxima are exact under any split.
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Core>
+#include <omp.h>
+
+namespace loosepack::parallel {
+
+// Threads used from now on (>= 1); 1 until set.
+void set_threads(int count);
+int threads();
+// Processors OpenMP sees: the default of the command line.
+int available_threads();
+
+// The fixed blocks of a sum over n terms: one block up to 2^14 terms, where threads do not
+// pay; above, a multiple of 8 blocks (at most 512) of whole 8-term groups.
+struct Blocks {
+  Eigen::Index count = 1;
+  Eigen::Index size = 0;
+  Eigen::Index begin(Eigen::Index b) const { return b * size; }
+  Eigen::Index end(Eigen::Index b, Eigen::Index n) const { return std::min(n, (b + 1) * size); }
+};
+Blocks blocks_of(Eigen::Index n);
+constexpr Eigen::Index max_blocks = 512;
+
+namespace detail {
+// Runs body(begin, end) over [0, n) split between the threads when there are several and n
+// is worth it; body must not throw.
+template <class Body>
+void split(Eigen::Index n, Body&& body) {
+  constexpr Eigen::Index worth_splitting = 1 << 13;
+  const int team = threads();
+  if (team == 1 || n < worth_splitting) {
+    body(Eigen::Index{0}, n);
+    return;
+  }
+#pragma omp parallel num_threads(team)
+  {
+    const Eigen::Index parts = omp_get_num_threads();
+    const Eigen::Index t = omp_get_thread_num();
+    body(n * t / parts, n * (t + 1) / parts);
+  }
+}
+}  // namespace detail
+
+// A segment of every vector it is applied to: each(n, [&](auto s) { s(x) += a * s(h); }).
+struct Segment {
+  Eigen::Index begin, length;
+  // Also of a temporary column, which the segment then holds by value.
+  template <class V>
+  auto operator()(V&& v) const {
+    return v.segment(begin, length);
+  }
+};
+
+// Elementwise work over [0, n), split between the threads.
+template <class Body>
+void each(Eigen::Index n, Body&& body) {
+  detail::split(n, [&](Eigen::Index b, Eigen::Index e) { body(Segment{b, e - b}); });
+}
+
+// The largest of term(begin, end) over a split of [0, n): exact, whatever the split. NaN
+// terms are skipped, as std::max(largest, NaN) does.
+template <class Term>
+double max_over(Eigen::Index n, Term&& term) {
+  constexpr Eigen::Index worth_splitting = 1 << 13;
+  const int team = threads();
+  if (team == 1 || n < worth_splitting) return term(Eigen::Index{0}, n);
+  double largest[max_blocks];
+  const int parts = std::min<int>(team, max_blocks);
+#pragma omp parallel for schedule(static) num_threads(parts)
+  for (int t = 0; t < parts; ++t) largest[t] = term(n * t / parts, n * (t + 1) / parts);
+  double out = largest[0];
+  for (int t = 1; t < parts; ++t) out = std::max(out, largest[t]);
+  return out;
+}
+
+// sum over the fixed blocks b of term(b, begin, end), in block order.
+template <class Term>
+double sum_over_blocks(Eigen::Index n, Term&& term) {
+  const Blocks blocks = blocks_of(n);
+  if (blocks.count == 1) return term(Eigen::Index{0}, Eigen::Index{0}, n);
+  double partial[max_blocks];
+#pragma omp parallel for schedule(static) num_threads(threads()) if (threads() > 1)
+  for (Eigen::Index b = 0; b < blocks.count; ++b)
+    partial[b] = term(b, blocks.begin(b), blocks.end(b, n));
+  double sum = partial[0];
+  for (Eigen::Index b = 1; b < blocks.count; ++b) sum += partial[b];
+  return sum;
+}
+
+// a.b and |a|^2 in fixed blocks; up to 2^14 terms Eigen's own.
+template <class A, class B>
+double dot(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
+  if (blocks_of(a.size()).count == 1) return a.dot(b);
+  return sum_over_blocks(a.size(), [&](Eigen::Index, Eigen::Index begin, Eigen::Index end) {
+    return a.segment(begin, end - begin).dot(b.segment(begin, end - begin));
+  });
+}
+template <class A>
+double squared_norm(const Eigen::MatrixBase<A>& a) {
+  if (blocks_of(a.size()).count == 1) return a.squaredNorm();
+  return sum_over_blocks(a.size(), [&](Eigen::Index, Eigen::Index begin, Eigen::Index end) {
+    return a.segment(begin, end - begin).squaredNorm();
+  });
+}
+template <class A>
+double norm(const Eigen::MatrixBase<A>& a) {
+  if (blocks_of(a.size()).count == 1) return a.norm();
+  return std::sqrt(squared_norm(a));
+}
+
+// Whether every entry is finite.
+bool all_finite(const Eigen::VectorXd& v);
+
+}  // namespace loosepack::parallel
