@@ -23,6 +23,7 @@
 #include "loosepack/build_info.hpp"
 #include "loosepack/core/errors.hpp"
 #include "loosepack/core/memory_limit.hpp"
+#include "loosepack/core/parallel.hpp"
 #include "loosepack/core/packing.hpp"
 #include "loosepack/core/size_distribution.hpp"
 #include "loosepack/io/atomic_file.hpp"
@@ -514,6 +515,7 @@ PYBIND11_MODULE(_loosepack, m) {
   m.doc() = "loosepack: jammed packings of frictional soft spheres (3D) and discs (2D).";
   m.attr("__version__") = LOOSEPACK_VERSION;
   m.attr("commit") = LOOSEPACK_COMMIT;
+  parallel::set_threads(parallel::available_threads());  // as the command line
 
   py::register_exception_translator([](std::exception_ptr e) {
     try {
@@ -647,6 +649,20 @@ what `loosepack random` writes.
              diameter, standard deviation of ln d), drawn from the seed
   diameters  The diameters themselves: a path to a file of them, one a line, or an array
              (excludes dist); positions as from a file of the same diameters)");
+
+  m.def(
+      "set_threads",
+      [](int count) {
+        if (count < 1) throw InputError(fmt::format("threads: expected a whole number >= 1, got {}", count));
+        parallel::set_threads(count);
+      },
+      py::arg("count"),
+      R"(set_threads(count) -> None
+
+Threads of every later call (default: every core, as the command line's --threads).
+Results are the same bits for any count; systems of fewer than about 4,000 particles
+run on one.)");
+  m.def("threads", &parallel::threads, "threads() -> int\n\nThreads of the calls, as set by set_threads.");
 
   m.def("relax", &relax, py::arg("state"), py::arg("minimiser") = "fire", py::arg("tol") = 1e-9,
         py::arg("abs_tol") = 1e-14, py::arg("max_evals") = 2'000'000L, py::arg("max_move") = 0.1,

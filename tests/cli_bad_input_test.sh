@@ -62,6 +62,9 @@ c unknown-flag         'frobnicate'                   decompress --frobnicate 3 
 c missing-value        '--n'                          decompress --out "$out/run" --n
 c n-too-small          'n must be at least 2, got 1'  decompress --n 1 --out "$out/run"
 c n-negative           'got -5'                       decompress --n -5 --out "$out/run"
+c threads-0            'threads.*0'                   decompress --threads 0 --out "$out/run"
+c threads-text         'threads.*two'                 minimise "$in/pair.json" --out "$out/o.json" --threads two
+c sweep-threads-0      'threads.*0'                   sweep --threads 0 --out "$out/sweep"
 c n-not-integer        "got '1.5'"                    decompress --n 1.5 --out "$out/run"
 c n-beyond-int         '3000000000'                   decompress --n 3000000000 --out "$out/run"
 c n-beyond-int64       '99999999999999999999999'      decompress --n 99999999999999999999999 --out "$out/run"

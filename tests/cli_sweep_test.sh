@@ -64,6 +64,10 @@ after=$(stat -c %Y "$work"/sweep/2d-n32-mu0-quench-static-seed1/summary.json)
 [ ! -s "$work/none.txt" ] && pass || fail "task list of a finished sweep is not empty"
 "$bin" sweep --mu 0,0.5 --seeds 3 --scenes 2d-n32 --out "$work/sweep" --tasks "$work/tasks.txt" 2>/dev/null
 [ "$(wc -l <"$work/tasks.txt")" -eq 2 ] && pass || fail "task list: $(wc -l <"$work/tasks.txt") lines, not 2"
+# Each run on one thread unless asked: the sweep parallelises over runs.
+[ "$(grep -c -- "'--threads' '1'" "$work/tasks.txt")" -eq 2 ] && pass || fail "task lines lack --threads 1"
+"$bin" sweep --mu 0 --seeds 1 --scenes 2d-n32 --out "$work/sweep-threads" --threads 2 --tasks - 2>/dev/null |
+  grep -q -- "'--threads' '2'" && pass || fail "sweep --threads 2 not passed to its runs"
 while read -r line; do eval "$line" >/dev/null 2>&1; done <"$work/tasks.txt"
 [ -f "$work/sweep/2d-n32-mu0.5-quench-static-seed3/summary.json" ] && pass || fail "a task line did not finish its run"
 eval "$(head -1 "$work/tasks.txt")" 2>/dev/null && pass || fail "a finished task line run again failed"

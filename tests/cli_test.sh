@@ -42,6 +42,16 @@ grep -q '"minimiser": "lbfgs-lean"' "$work/lean.report.json" && grep -q '"conver
   pass || fail "minimise --minimiser lbfgs-lean did not report a converged lbfgs-lean run"
 expect 0 "" -- decompress --dim 2 --n 32 --minimiser lbfgs-lean --out "$work/lean-run" --quiet
 grep -q '"minimiser": "lbfgs-lean"' "$work/lean-run/summary.json" && pass || fail "decompress summary lacks lbfgs-lean"
+# Threads change nothing but the time: 6,000 particles take the threaded loops.
+expect 0 "" -- random --dim 3 --n 6000 --phi 0.66 --seed 2 --out "$work/big.json"
+for t in 1 2; do
+  "$bin" minimise "$work/big.json" --minimiser cg --max-evals 300 --threads $t --out "$work/big.$t.json" \
+    --report "$work/big.$t.report.json" --quiet 2>/dev/null
+done
+cmp -s "$work/big.1.json" "$work/big.2.json" && pass || fail "minimise --threads 1 and 2 wrote different states"
+diff <(grep -v wall_seconds "$work/big.1.report.json") <(grep -v wall_seconds "$work/big.2.report.json") >/dev/null &&
+  grep -q '"force_evaluations": 300' "$work/big.1.report.json" && pass ||
+  fail "minimise --threads 1 and 2 wrote different reports"
 expect 0 "" -- minimise "$work/part.json" --minimiser damped --out "$work/finished.json" --report "$work/damped.json" --quiet
 grep -q '"minimiser": "damped"' "$work/damped.json" && grep -q '"converged": true' "$work/damped.json" &&
   pass || fail "damped dynamics did not finish a part-relaxed state"

@@ -112,6 +112,26 @@ def test_relax_equals_cli_minimise(tmp_path):
     assert (tmp_path / "py.json").read_bytes() == out.read_bytes()
 
 
+def test_threads_change_nothing_but_speed(tmp_path):
+    # 6,000 particles: enough candidates and coordinates for the threaded loops.
+    start = loosepack.random_state(dim=3, n=6000, phi=0.66, seed=4)
+    saved = loosepack.threads()
+    results = []
+    try:
+        for count in (1, 2):
+            loosepack.set_threads(count)
+            assert loosepack.threads() == count
+            results.append(loosepack.relax(start, minimiser="fire", max_evals=300))
+    finally:
+        loosepack.set_threads(saved)
+    (a, rep_a), (b, rep_b) = results
+    assert rep_a["force_evaluations"] == 300
+    assert same_bits(a.positions, b.positions)
+    assert without_timings(rep_a) == without_timings(rep_b)
+    with pytest.raises(ValueError, match="threads"):
+        loosepack.set_threads(0)
+
+
 def test_relax_friction_keeps_springs(tmp_path):
     s = loosepack.random_state(2, 32, seed=5, mu=0.5)
     relaxed, rep = loosepack.relax(s, minimiser="cg")
