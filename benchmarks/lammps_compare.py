@@ -88,11 +88,11 @@ def run_lammps(lmp, work, state, style, ftol):
             "energy_per_particle": energy, "stop": stop}
 
 
-def run_loosepack(exe, work, scene_file, method, n, ftol):
+def run_loosepack(exe, work, scene_file, method, n, ftol, threads):
     out, rep = os.path.join(work, "out.json"), os.path.join(work, "rep.json")
     subprocess.run([exe, "minimise", scene_file, "--out", out, "--minimiser", method,
                     "--tol", "1e-300", "--abs-tol", repr(ftol / math.sqrt(n)),
-                    "--report", rep, "--quiet"], check=False)
+                    "--threads", str(threads), "--report", rep, "--quiet"], check=False)
     r = json.load(open(rep))
     return {"seconds": r["wall_seconds"], "evals": r["force_evaluations"],
             "max_force": r["max_force"], "energy_per_particle": r["energy"] / n,
@@ -137,6 +137,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--big-repeats", type=int, default=1, help="repeats on scenes of N > 4096")
     ap.add_argument("--ftol", type=float, default=1e-10)
+    ap.add_argument("--threads", type=int, default=1, help="loosepack's threads (LAMMPS runs on one)")
     a = ap.parse_args()
     lmp = shutil.which("lmp") or shutil.which("lmp_serial")
     if not lmp:
@@ -160,7 +161,7 @@ def main():
             for _ in range(repeats):
                 for method in a.methods.split(","):
                     runs.setdefault(("loosepack", method), []).append(
-                        run_loosepack(a.loosepack, work, path, method, n, a.ftol))
+                        run_loosepack(a.loosepack, work, path, method, n, a.ftol, a.threads))
                 for method in a.lammps.split(","):
                     style = LAMMPS_STYLES[method]
                     runs.setdefault(("LAMMPS", method), []).append(run_lammps(lmp, work, state, style, a.ftol))

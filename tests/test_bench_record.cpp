@@ -115,7 +115,7 @@ std::string refusal(const json& j) {
 }  // namespace
 
 TEST_CASE("a bench record reads back as the run it holds, every field and NaN included", "[bench]") {
-  const lb::RunRecord record{"scaling", {true, 3, 200'000}, full_run()};
+  const lb::RunRecord record{"scaling", {true, 3, 200'000, 2}, full_run()};
   const json text = through_text(lb::record_to_json(record));
   CHECK(text.at("format") == lb::record_format);
   CHECK(text.at("run").at("energy_error").is_null());
@@ -127,6 +127,12 @@ TEST_CASE("a bench record reads back as the run it holds, every field and NaN in
   // Written again, the same text.
   CHECK(lb::record_to_json(back).dump(1) == text.dump(1));
 
+  SECTION("a record without threads ran on one") {
+    json older = text;
+    older["settings"].erase("threads");
+    CHECK(lb::record_from_json(older, "rec.json").settings.threads == 1);
+    CHECK_FALSE(lb::record_from_json(older, "rec.json").settings == record.settings);
+  }
   SECTION("a default run (NaN accuracy columns, empty trace) too") {
     lb::RunResult plain;
     plain.dim = 3;
@@ -175,6 +181,7 @@ TEST_CASE("a damaged bench record is refused with its source and the bad field",
   refused(with([](json& j) { j["run"]["trace"][1] = json::array({1, 2}); }), "run.trace[1]");
   refused(with([](json& j) { j["run"]["trace"][0][1] = -0.5; }), "run.trace[0][1]");
   refused(with([](json& j) { j["settings"].erase("budget"); }), "budget");
+  refused(with([](json& j) { j["settings"]["threads"] = "two"; }), "settings.threads");
   refused(with([](json& j) { j["kind"] = "probe"; }), "kind");
   refused(with([](json& j) { j["format"] = "loosepack-bench-run/0"; }), "format");
   refused(refusal(json::array()), "expected an object");

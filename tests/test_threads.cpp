@@ -69,6 +69,14 @@ TEST_CASE("dot products: Eigen's up to 2^14 terms, block sums above, the same fo
   CHECK(same_bits(parallel::dot(small_a, small_b), small_a.dot(small_b)));
   CHECK(same_bits(parallel::norm(small_a), small_a.norm()));
 
+  // The fused passes sum one block as Eigen's reductions over a segment: those are the
+  // whole vector's to the bit.
+  for (Eigen::Index m : {Eigen::Index{1}, Eigen::Index{7}, Eigen::Index{3072}, Eigen::Index{6145}, Eigen::Index{16384}}) {
+    const Eigen::VectorXd u = random_vector(m, 5), w = random_vector(m, 6);
+    CHECK(same_bits(u.segment(0, m).dot(w.segment(0, m)), u.dot(w)));
+    CHECK(same_bits(u.segment(0, m).squaredNorm(), u.squaredNorm()));
+  }
+
   const Eigen::Index n = 70001;
   const Eigen::VectorXd a = random_vector(n, 3), b = random_vector(n, 4);
   // The definition: each block in Eigen's order, the blocks in turn.

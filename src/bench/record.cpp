@@ -51,6 +51,7 @@ class Fields {
     return *it;
   }
   std::string name(const char* key) const { return path_ + "." + key; }
+  bool has(const char* key) const { return j_.contains(key); }
 
   double real(const char* key) { return real_from(at(key), name(key)); }
   double real_from(const json& v, const std::string& name) const {
@@ -218,7 +219,8 @@ json record_to_json(const RunRecord& r) {
   return {{"format", record_format},
           {"kind", r.kind},
           {"settings",
-           {{"quick", r.settings.quick}, {"repeats", r.settings.repeats}, {"budget", r.settings.budget}}},
+           {{"quick", r.settings.quick}, {"repeats", r.settings.repeats}, {"budget", r.settings.budget},
+            {"threads", r.settings.threads}}},
           {"run", run_to_json(r.run)}};
 }
 
@@ -234,6 +236,8 @@ RunRecord record_from_json(const json& j, const std::string& source) {
   r.settings.quick = s.boolean("quick");
   r.settings.repeats = s.integer<int>("repeats");
   r.settings.budget = s.integer<long>("budget");
+  // Records of builds without threads ran on one.
+  r.settings.threads = s.has("threads") ? s.integer<int>("threads") : 1;
   s.finish();
   r.run = run_from_json(f.at("run"), source);
   f.finish();

@@ -7,6 +7,7 @@
 
 #include "loosepack/bench/record.hpp"
 #include "loosepack/core/errors.hpp"
+#include "loosepack/core/parallel.hpp"
 #include "loosepack/io/atomic_file.hpp"
 #include "loosepack/io/state_json.hpp"
 
@@ -93,7 +94,8 @@ SuiteResult run_plan(const Plan& plan, const SuiteConfig& config) {
         continue;
       }
     }
-    const RecordSettings settings{config.plan.quick, config.plan.repeats, p.method.options.max_force_evals};
+    const RecordSettings settings{config.plan.quick, config.plan.repeats, p.method.options.max_force_evals,
+                                  parallel::threads()};
     const std::string file = record_file_name(p.kind, scene.name, p.method.name, p.repeat);
     if (const auto it = records.find(file); it != records.end()) {
       const RunRecord& r = it->second;
@@ -104,9 +106,10 @@ SuiteResult run_plan(const Plan& plan, const SuiteConfig& config) {
         say(config, results.back(), "  reused");
         continue;
       }
-      say(config, fmt::format("{}: made with other settings (quick {}, repeats {}, budget {}, N = {}); "
+      say(config, fmt::format("{}: made with other settings (quick {}, repeats {}, budget {}, threads {}, N = {}); "
                               "running it again",
-                              file, r.settings.quick, r.settings.repeats, r.settings.budget, r.run.n));
+                              file, r.settings.quick, r.settings.repeats, r.settings.budget,
+                              r.settings.threads, r.run.n));
     }
     Reference& ref = references[p.scene];
     if (p.kind == "suite" && !scene.frictional() && !ref.done) {

@@ -18,6 +18,7 @@ struct RecordSettings {
   bool quick = false;
   int repeats = 0;
   long budget = 0;  // force evaluations allowed to the run
+  int threads = 1;  // --threads: the same results, other timings
 
   bool operator==(const RecordSettings&) const = default;
 };

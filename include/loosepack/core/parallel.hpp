@@ -4,6 +4,7 @@
 // is summed in order and the block sums in block order, and threads only decide who
 // computes which block. Elementwise work and maxima are exact under any split.
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <Eigen/Core>
@@ -80,18 +81,26 @@ double max_over(Eigen::Index n, Term&& term) {
   return out;
 }
 
-// sum over the fixed blocks b of term(b, begin, end), in block order.
-template <class Term>
-double sum_over_blocks(Eigen::Index n, Term&& term) {
+// K sums over the fixed blocks b of term(b, begin, end) (a std::array<double, K>), in
+// block order; term may also do elementwise work on its block.
+template <std::size_t K, class Term>
+std::array<double, K> sums_over_blocks(Eigen::Index n, Term&& term) {
   const Blocks blocks = blocks_of(n);
   if (blocks.count == 1) return term(Eigen::Index{0}, Eigen::Index{0}, n);
-  double partial[max_blocks];
+  std::array<double, K> partial[max_blocks];
 #pragma omp parallel for schedule(static) num_threads(threads()) if (threads() > 1)
   for (Eigen::Index b = 0; b < blocks.count; ++b)
     partial[b] = term(b, blocks.begin(b), blocks.end(b, n));
-  double sum = partial[0];
-  for (Eigen::Index b = 1; b < blocks.count; ++b) sum += partial[b];
+  std::array<double, K> sum = partial[0];
+  for (Eigen::Index b = 1; b < blocks.count; ++b)
+    for (std::size_t k = 0; k < K; ++k) sum[k] += partial[b][k];
   return sum;
+}
+template <class Term>
+double sum_over_blocks(Eigen::Index n, Term&& term) {
+  return sums_over_blocks<1>(n, [&](Eigen::Index b, Eigen::Index begin, Eigen::Index end) {
+    return std::array<double, 1>{term(b, begin, end)};
+  })[0];
 }
 
 // a.b and |a|^2 in fixed blocks; up to 2^14 terms Eigen's own.

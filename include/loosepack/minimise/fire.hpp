@@ -3,6 +3,7 @@
 // semi-implicit Euler and unit masses. It uses forces only, so it stays valid where the
 // force is not the gradient of the energy (the energy is only reported).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -39,9 +40,14 @@ Summary fire(P& problem, Eigen::VectorXd& x, const Options& o, const Callback& c
 
   for (long it = 0;; ++it) {
     if (!mon.budget_left()) return mon.finish(Termination::BudgetExhausted, cur);
-    parallel::each(n, [&](auto s) { s(x_prev) = s(x); });
-
-    if (parallel::dot(f, v) > 0.0) {
+    // x_prev = x and the power F.v in one pass (as the other fused passes below, each
+    // block's sums are Eigen's own).
+    const double power = parallel::sum_over_blocks(n, [&](Eigen::Index, Eigen::Index begin, Eigen::Index end) {
+      const parallel::Segment s{begin, end - begin};
+      s(x_prev) = s(x);
+      return s(f).dot(s(v));
+    });
+    if (power > 0.0) {
       n_neg = 0;
       if (++n_pos > o.fire_n_delay) {
         dt = std::min(dt * o.fire_f_inc, dt_max);
@@ -61,14 +67,17 @@ Summary fire(P& problem, Eigen::VectorXd& x, const Options& o, const Callback& c
       parallel::each(n, [&](auto s) { s(v).setZero(); });
     }
 
-    parallel::each(n, [&](auto s) { s(v).noalias() += dt * s(f); });
-    const double f_norm = parallel::norm(f);
-    if (f_norm > 0.0) {
-      const double mix = alpha * parallel::norm(v) / f_norm;
-      parallel::each(n, [&](auto s) { s(v) = (1.0 - alpha) * s(v) + mix * s(f); });
-    }
-
-    parallel::each(n, [&](auto s) { s(dx).noalias() = dt * s(v); });
+    const auto [ff, vv] = parallel::sums_over_blocks<2>(n, [&](Eigen::Index, Eigen::Index begin, Eigen::Index end) {
+      const parallel::Segment s{begin, end - begin};
+      s(v).noalias() += dt * s(f);
+      return std::array<double, 2>{s(f).squaredNorm(), s(v).squaredNorm()};
+    });
+    const double f_norm = std::sqrt(ff);
+    const double mix = f_norm > 0.0 ? alpha * std::sqrt(vv) / f_norm : 0.0;
+    parallel::each(n, [&](auto s) {
+      if (f_norm > 0.0) s(v) = (1.0 - alpha) * s(v) + mix * s(f);
+      s(dx).noalias() = dt * s(v);
+    });
     detail::cap_move(problem, dx, o.max_step);
     parallel::each(n, [&](auto s) { s(x) += s(dx); });
     if (auto ended = detail::end_move(problem, x, x_prev, f, mon, cur)) return *ended;
