@@ -67,7 +67,7 @@ TEST_CASE("dot products: Eigen's up to 2^14 terms, block sums above, the same fo
           "[threads]") {
   const Eigen::VectorXd small_a = random_vector(12000, 1), small_b = random_vector(12000, 2);
   CHECK(same_bits(parallel::dot(small_a, small_b), small_a.dot(small_b)));
-  CHECK(same_bits(parallel::norm(small_a), small_a.norm()));
+  CHECK(same_bits(parallel::squared_norm(small_a), small_a.squaredNorm()));
 
   // The fused passes sum one block as Eigen's reductions over a segment: those are the
   // whole vector's to the bit.

@@ -28,13 +28,14 @@ struct Blocks {
 };
 Blocks blocks_of(Eigen::Index n);
 constexpr Eigen::Index max_blocks = 512;
+// Below this many terms, elementwise work and maxima stay on one thread.
+constexpr Eigen::Index worth_splitting = 1 << 13;
 
 namespace detail {
 // Runs body(begin, end) over [0, n) split between the threads when there are several and n
 // is worth it; body must not throw.
 template <class Body>
 void split(Eigen::Index n, Body&& body) {
-  constexpr Eigen::Index worth_splitting = 1 << 13;
   const int team = threads();
   if (team == 1 || n < worth_splitting) {
     body(Eigen::Index{0}, n);
@@ -69,7 +70,6 @@ void each(Eigen::Index n, Body&& body) {
 // terms are skipped, as std::max(largest, NaN) does.
 template <class Term>
 double max_over(Eigen::Index n, Term&& term) {
-  constexpr Eigen::Index worth_splitting = 1 << 13;
   const int team = threads();
   if (team == 1 || n < worth_splitting) return term(Eigen::Index{0}, n);
   double largest[max_blocks];
@@ -117,11 +117,6 @@ double squared_norm(const Eigen::MatrixBase<A>& a) {
   return sum_over_blocks(a.size(), [&](Eigen::Index, Eigen::Index begin, Eigen::Index end) {
     return a.segment(begin, end - begin).squaredNorm();
   });
-}
-template <class A>
-double norm(const Eigen::MatrixBase<A>& a) {
-  if (blocks_of(a.size()).count == 1) return a.norm();
-  return std::sqrt(squared_norm(a));
 }
 
 // Whether every entry is finite.
