@@ -37,12 +37,14 @@ echo '{}' > "$out/records/suite-s3d_065-fire-0.json"
 if small 2> "$work/first.err"; then pass; else fail "first run: exit $?"; cat "$work/first.err" >&2; fi
 listed=$(cd "$out/records" && ls -A | tr '\n' ' ')
 [ "$listed" = "suite-s2d_086-cg-0.json suite-s2d_086-fire-0.json " ] && pass || fail "records: $listed"
-if python3 - "$out/records" <<'PY'
+if python3 - "$out/records" "$(nproc)" <<'PY'
 import json, sys
 for method in ("fire", "cg"):
     r = json.load(open(f"{sys.argv[1]}/suite-s2d_086-{method}-0.json"))
     assert r["format"] == "loosepack-bench-run/1" and r["kind"] == "suite", r["format"]
-    assert r["settings"] == {"quick": True, "repeats": 1, "budget": 200000}, r["settings"]
+    # --threads defaults to every core
+    assert r["settings"] == {"quick": True, "repeats": 1, "budget": 200000,
+                             "threads": int(sys.argv[2])}, r["settings"]
     run = r["run"]
     assert (run["scene"], run["method"], run["repeat"], run["dim"]) == ("s2d_086", method, 0, 2)
     assert run["summary"]["termination"] == "converged", run["summary"]
@@ -81,6 +83,9 @@ same_csv "$work/first" "$out" timeless && pass || fail "partial resume: CSV file
 if small --resume --repeats 2 2> "$work/repeats.err"; then pass; else fail "--repeats 2: exit $?"; fi
 grep -q ' reused$' "$work/repeats.err" && fail "--repeats 2 reused a record of --repeats 1" || pass
 [ "$(ls "$out/records" | wc -l)" = 4 ] && pass || fail "--repeats 2: $(ls "$out/records")"
+# Nor are they reused under another thread count: the same results, other timings.
+if small --resume --repeats 2 --threads $(($(nproc) + 1)) 2> "$work/threads.err"; then pass; else fail "--threads: exit $?"; fi
+grep -q ' reused$' "$work/threads.err" && fail "--threads reused a record of another thread count" || pass
 # A first repeat slower than --repeat-below is not repeated.
 if small --resume --repeats 2 --repeat-below 1e-9 2> "$work/below.err"; then pass; else fail "--repeat-below: exit $?"; fi
 [ "$(grep -c 'not repeated: the first took' "$work/below.err")" = 2 ] && pass || fail "--repeat-below: $(cat "$work/below.err")"
