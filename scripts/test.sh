@@ -18,6 +18,8 @@ if [ "${LOOSEPACK_ASAN:-1}" != 0 ]; then
     export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer
   fi
   export UBSAN_OPTIONS="print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
+  # libomp's thread pool is freed after LeakSanitizer looks: not a leak of ours.
+  export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
   # The frictional decompressions and the bench smoke test run 5-25x slower sanitized (the
   # history variants 43 s unsanitized, over 13 minutes sanitized, on a slow 2-core box;
   # the preparation's budgets 6 s against 151 s, a preparation left to FIRE 3 s against
