@@ -255,7 +255,7 @@ class System {
   double energy_change_ = 0.0;
   std::vector<double> internal_radii_;
   Eigen::VectorXd internal_x_;
-  // The sums of one fixed block of candidates (parallel::blocks_of), added in block order.
+  // The sums of one block of the force loop (below), added in block order.
   struct BlockTotals {
     double energy = 0.0, virial = 0.0, sum_fn = 0.0;
     int contacts = 0;
