@@ -10,7 +10,8 @@ cd "$(dirname "$0")/.."
 # LAMMPS data files in tests/cli_lammps_test.sh and is the reference of
 # benchmarks/lammps_compare.py. clang with its sanitizer
 # and libFuzzer runtimes (libclang-rt-14-dev) and llvm-symbolizer (llvm-14) build and run the
-# sanitizer tests and the fuzz targets (preset asan, scripts/test.sh). pybind11-dev,
+# sanitizer tests and the fuzz targets (preset asan, scripts/test.sh); libomp-dev is clang's
+# OpenMP (gcc brings its own). pybind11-dev,
 # python3-pybind11 and python3-dev build the Python module (python/), which python3-numpy
 # runs and python3-pytest tests (tests/python; python3-ase: its XYZ files both ways).
 packages=(build-essential python3 cmake libeigen3-dev libnlopt-cxx-dev libsuitesparse-dev catch2
