@@ -21,7 +21,7 @@ Blocks blocks_of(Eigen::Index n) {
   constexpr Eigen::Index single = Eigen::Index{1} << 14;
   if (n <= single) return {1, n};
   constexpr Eigen::Index group = 8;
-  const Eigen::Index count = std::min<Eigen::Index>(max_blocks, group * ((n + 8 * single - 1) / (8 * single)));
+  const Eigen::Index count = std::min<Eigen::Index>(max_blocks, group * ((n + group * single - 1) / (group * single)));
   const Eigen::Index size = group * ((n + count * group - 1) / (count * group));
   return {(n + size - 1) / size, size};
 }

@@ -474,21 +474,17 @@ double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) 
     all.sum_fn += block_totals_[b].sum_fn;
     all.contacts += block_totals_[b].contacts;
   }
-  const double energy = all.energy;
-  const double virial = all.virial;
-  const double sum_fn = all.sum_fn;
-  const int contacts = all.contacts;
   if (anchored_) {
     gather_internal_x();
     energy_change_ = anchor_.change(list_.pairs(), internal_radii_, internal_x_);
   } else {
     energy_change_ = 0.0;
   }
-  totals_.energy = energy;
-  totals_.pressure = virial / (D * box_.volume());
-  totals_.contacts = contacts;
-  totals_.mean_normal_force = contacts > 0 ? sum_fn / contacts : 0.0;
-  return energy;
+  totals_.energy = all.energy;
+  totals_.pressure = all.virial / (D * box_.volume());
+  totals_.contacts = all.contacts;
+  totals_.mean_normal_force = all.contacts > 0 ? all.sum_fn / all.contacts : 0.0;
+  return all.energy;
 }
 
 template <int D, class T>
@@ -690,23 +686,20 @@ int System<D, T>::sliding_contacts() const {
 
 template <int D, class T>
 double System<D, T>::max_block_norm(const Eigen::VectorXd& v) const {
+  // The largest |block|^2 of `count` blocks of K entries from `offset` on.
+  const auto largest_of = [&]<int K>(Eigen::Index offset, Eigen::Index count) {
+    return parallel::max_over(count, [&](Eigen::Index begin, Eigen::Index end) {
+      double largest = 0.0;
+      for (Eigen::Index b = begin; b < end; ++b)
+        largest = std::max(largest, v.template segment<K>(offset + K * b).squaredNorm());
+      return largest;
+    });
+  };
   const Eigen::Index positions = static_cast<Eigen::Index>(D) * particles_;
-  const Eigen::Index blocks = std::min<Eigen::Index>(v.size(), positions) / D;
-  double largest = parallel::max_over(blocks, [&](Eigen::Index begin, Eigen::Index end) {
-    double block_largest = 0.0;
-    for (Eigen::Index b = begin; b < end; ++b)
-      block_largest = std::max(block_largest, v.template segment<D>(D * b).squaredNorm());
-    return block_largest;
-  });
+  double largest = largest_of.template operator()<D>(0, std::min<Eigen::Index>(v.size(), positions) / D);
   if constexpr (T::has_rotations) {
     constexpr int R = rotation_dofs<D>;
-    const Eigen::Index rotations = (v.size() - positions) / R;
-    largest = std::max(largest, parallel::max_over(rotations, [&](Eigen::Index begin, Eigen::Index end) {
-      double block_largest = 0.0;
-      for (Eigen::Index b = begin; b < end; ++b)
-        block_largest = std::max(block_largest, v.template segment<R>(positions + R * b).squaredNorm());
-      return block_largest;
-    }));
+    largest = std::max(largest, largest_of.template operator()<R>(positions, (v.size() - positions) / R));
   }
   return std::sqrt(largest);
 }
