@@ -52,7 +52,11 @@ void time_evaluations(benchmark::State& state, const Packing<D>& p) {
   using S = System<D, Tangential>;
   const int n = p.size();
   S system(p);
-  const Eigen::VectorXd x0 = S::coordinates_of(p), x1 = nudged(x0);
+  // In the order the minimisers give it: the internal one for large systems.
+  system.use_internal_order(system.prefers_internal_order());
+  const Eigen::VectorXd x_input = S::coordinates_of(p);
+  const Eigen::VectorXd x0 = system.in_internal_order() ? system.to_internal_order(x_input) : x_input;
+  const Eigen::VectorXd x1 = nudged(x0);
   Eigen::VectorXd f(x0.size());
   system.evaluate(x0, f);  // builds the neighbour list outside the timed loop
   bool odd = false;
@@ -76,27 +80,6 @@ void time_evaluations(benchmark::State& state, const Packing<D>& p) {
 template <int D>
 void force_evaluation(benchmark::State& state) {
   time_evaluations<D>(state, scene<D>(static_cast<int>(state.range(0))));
-}
-
-// The scene with its particles numbered in the system's internal (spatial) order, so that
-// copying positions in and forces out is sequential: what keeping a packing in that order
-// would save.
-template <int D>
-Packing<D> sorted_scene(int n) {
-  const Packing<D> p = scene<D>(n);
-  const System<D> system(p);
-  Packing<D> sorted = p;
-  for (int i = 0; i < n; ++i) {
-    const auto from = static_cast<std::size_t>(system.input_index(i));
-    sorted.positions[static_cast<std::size_t>(i)] = p.positions[from];
-    sorted.diameters[static_cast<std::size_t>(i)] = p.diameters[from];
-  }
-  return sorted;
-}
-
-template <int D>
-void force_evaluation_sorted(benchmark::State& state) {
-  time_evaluations<D>(state, sorted_scene<D>(static_cast<int>(state.range(0))));
 }
 
 template <int D>
@@ -251,17 +234,13 @@ double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(
 
 }  // namespace
 
-BENCHMARK_TEMPLATE(force_evaluation, 3)->RangeMultiplier(4)->Range(256, 65536)
+BENCHMARK_TEMPLATE(force_evaluation, 3)->RangeMultiplier(4)->Range(256, 262144)
     ->ComputeStatistics("min", fastest);
-BENCHMARK_TEMPLATE(force_evaluation, 2)->RangeMultiplier(4)->Range(256, 65536)
+BENCHMARK_TEMPLATE(force_evaluation, 2)->RangeMultiplier(4)->Range(256, 262144)
     ->ComputeStatistics("min", fastest);
-BENCHMARK_TEMPLATE(force_evaluation_sorted, 3)->Arg(1024)->Arg(16384)->Arg(65536)
+BENCHMARK_TEMPLATE(bare_pair_loop, 3)->RangeMultiplier(4)->Range(256, 262144)
     ->ComputeStatistics("min", fastest);
-BENCHMARK_TEMPLATE(force_evaluation_sorted, 2)->Arg(1024)->Arg(16384)->Arg(65536)
-    ->ComputeStatistics("min", fastest);
-BENCHMARK_TEMPLATE(bare_pair_loop, 3)->RangeMultiplier(4)->Range(256, 65536)
-    ->ComputeStatistics("min", fastest);
-BENCHMARK_TEMPLATE(bare_pair_loop, 2)->RangeMultiplier(4)->Range(256, 65536)
+BENCHMARK_TEMPLATE(bare_pair_loop, 2)->RangeMultiplier(4)->Range(256, 262144)
     ->ComputeStatistics("min", fastest);
 BENCHMARK_TEMPLATE(force_evaluation_relaxed, 3)->Arg(1024)->Arg(16384)
     ->ComputeStatistics("min", fastest);

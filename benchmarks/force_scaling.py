@@ -7,8 +7,8 @@ ratio to the bare pair loop over the same pairs.
   benchmarks/force_scaling.py forces.json
 
 Prints ns per particle for each N (the fastest repetition where there are several), the
-least-squares slope of log(cpu time) against log(N) over 1024..65536 and over 256..65536,
-and the evaluation's cost over the bare loop's at each N.
+least-squares slope of log(cpu time) against log(N) from N = 1024 to the largest N and over
+all N, and the evaluation's cost over the bare loop's at each N.
 """
 import json
 import math
@@ -37,8 +37,9 @@ def main():
         pts = sorted(by_n.items())
         per = ", ".join(f"N={n}: {t / n:.1f} ns" for n, t in pts)
         print(f"{d}D {name} per particle: {per}")
-        print(f"{d}D {name} slope 1024..65536: {slope([p for p in pts if p[0] >= 1024]):.3f}; "
-              f"256..65536: {slope(pts):.3f}")
+        largest = pts[-1][0]
+        print(f"{d}D {name} slope 1024..{largest}: {slope([p for p in pts if p[0] >= 1024]):.3f}; "
+              f"{pts[0][0]}..{largest}: {slope(pts):.3f}")
         bare = times.get(("bare_pair_loop", d), {})
         if name == "force_evaluation" and bare:
             ratios = ", ".join(f"N={n}: {t / bare[n]:.2f}" for n, t in pts if n in bare)

@@ -2,6 +2,8 @@
 // Scenes and configurations shared by the tests.
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -68,6 +70,22 @@ void check_frictional_state(const Packing<D>& p, const minimise::Options& o) {
   }
   CHECK(worst_force <= bound);
   CHECK(worst_torque <= bound);
+}
+
+// Bitwise equality, where the tests promise the same bits.
+inline bool same_bits(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return a.size() == b.size() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Entries uniform in [-1, 1).
+inline Eigen::VectorXd random_vector(Eigen::Index n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::VectorXd v(n);
+  for (Eigen::Index k = 0; k < n; ++k) v[k] = u(rng);
+  return v;
 }
 
 }  // namespace loosepack::test

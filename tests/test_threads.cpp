@@ -16,6 +16,8 @@
 namespace {
 
 using namespace loosepack;
+using test::random_vector;
+using test::same_bits;
 
 // Sets the thread count for one scope.
 class ThreadCount {
@@ -27,20 +29,6 @@ class ThreadCount {
   int saved_;
 };
 
-bool same_bits(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  return a.size() == b.size() &&
-         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
-}
-
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-
-Eigen::VectorXd random_vector(Eigen::Index n, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Eigen::VectorXd v(n);
-  for (Eigen::Index k = 0; k < n; ++k) v[k] = u(rng);
-  return v;
-}
 
 }  // namespace
 

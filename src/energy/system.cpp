@@ -156,11 +156,12 @@ void System<D, T>::refresh(const Eigen::VectorXd& x) {
   const double* in = x.data();
   ListParticle<D>* out = internal_.data();
   const int* order = order_.data();
+  const bool direct = internal_order_;
   bool build = list_needs_build_ || list_.reference().size() != internal_.size();
   bool select = build;
   if (build) {
     for (int p = 0; p < particles_; ++p)
-      for (int k = 0; k < D; ++k) out[p].x[k] = in[D * order[p] + k];
+      for (int k = 0; k < D; ++k) out[p].x[k] = in[D * source_of(p) + k];
   } else {
     // The gather and the displacement check in one pass. The check compares with the last
     // evaluation, whose positions are in the lines being written, rather than with the
@@ -170,9 +171,10 @@ void System<D, T>::refresh(const Eigen::VectorXd& x) {
     const double worst = parallel::max_over(n, [&](Eigen::Index begin, Eigen::Index end) {
       double largest = 0.0;
       for (int p = static_cast<int>(begin); p < end; ++p) {
-        // The input is in any order: fetch ahead, for systems larger than the caches.
-        if (p + prefetch_distance < n) __builtin_prefetch(in + D * order[p + prefetch_distance]);
-        const double* xi = in + D * order[p];
+        // The input order is any order: fetch ahead, for systems larger than the caches.
+        if (!direct && p + prefetch_distance < n)
+          __builtin_prefetch(in + D * order[p + prefetch_distance]);
+        const double* xi = in + D * (direct ? p : order[p]);
         double d2 = 0.0;
         for (int k = 0; k < D; ++k) {
           const double d = xi[k] - out[p].x[k];
@@ -403,9 +405,15 @@ double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) 
   const int block_count = static_cast<int>(block_totals_.size());
   const int team = parallel::threads();
   const HarmonicNormal normal = normal_;  // a local copy: the force stores cannot alias it
-  double* f = internal_force_.data();
+  // In the internal order the loop adds straight into force, zeroed first; otherwise into
+  // internal_force_, copied out after.
+  const bool direct = internal_order_;
   double* out = force.data();
+  double* f = direct ? out : internal_force_.data();
   const int* order = order_.data();
+  const auto zero = [&](int begin, int end) {
+    std::fill(out + static_cast<std::ptrdiff_t>(D) * begin, out + static_cast<std::ptrdiff_t>(D) * end, 0.0);
+  };
 
   // Block b sums its energy, virial, normal forces and contacts in list order and adds its
   // contacts' forces to the particles of its own rows; a force on a particle of another
@@ -435,12 +443,13 @@ double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) 
     }, nullptr);
     block_totals_[static_cast<std::size_t>(b)] = t;
   };
-  // Then the spills, block after block, and the forces back to the input order (the
-  // internal ones left zero for the next evaluation).
-  const auto add_spills = [&] {
+  // Then the spills of the particles in [begin, end), block after block, and those forces
+  // back to the input order (the internal ones left zero for the next evaluation).
+  const auto add_spills = [&](int begin, int end) {
     for (const std::vector<Spill>& spill : spills_)
       for (const Spill& s : spill)
-        for (int k = 0; k < D; ++k) f[force_stride * s.particle + k] += s.force[k];
+        if (s.particle >= begin && s.particle < end)
+          for (int k = 0; k < D; ++k) f[force_stride * s.particle + k] += s.force[k];
   };
   const auto copy_out = [&](int begin, int end) {
     for (int p = begin; p < end; ++p) {
@@ -452,19 +461,27 @@ double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) 
     }
   };
   if (team == 1 || block_count == 1) {
+    if (direct) zero(0, particles_);
     for (int b = 0; b < block_count; ++b) run_block(b);
-    add_spills();
-    copy_out(0, particles_);
+    add_spills(0, particles_);
+    if (!direct) copy_out(0, particles_);
   } else {
 #pragma omp parallel num_threads(team)
     {
-#pragma omp for schedule(static)
-      for (int b = 0; b < block_count; ++b) run_block(b);
-#pragma omp single
-      add_spills();
+      // Each thread keeps the rows of its blocks throughout: it zeroes their forces, runs
+      // the blocks, adds their spills and copies their forces out.
       const int parts = omp_get_num_threads(), t = omp_get_thread_num();
-      copy_out(static_cast<int>(static_cast<long>(particles_) * t / parts),
-               static_cast<int>(static_cast<long>(particles_) * (t + 1) / parts));
+      const int first = block_count * t / parts, last = block_count * (t + 1) / parts;
+      const int rows_begin = block_rows_[static_cast<std::size_t>(first)];
+      const int rows_end = block_rows_[static_cast<std::size_t>(last)];
+      if (direct) {
+        zero(rows_begin, rows_end);
+#pragma omp barrier
+      }
+      for (int b = first; b < last; ++b) run_block(b);
+#pragma omp barrier
+      add_spills(rows_begin, rows_end);
+      if (!direct) copy_out(rows_begin, rows_end);
     }
   }
   BlockTotals all = block_totals_.front();
@@ -583,10 +600,9 @@ double System<D, T>::evaluate_frictional(const Eigen::VectorXd& x, Eigen::Vector
     using RotMap = Eigen::Map<Rot<D>>;
     if (force.size() != size()) force.resize(size());
     SpringState<D>& s = springs_;
-    const int* order = order_.data();
     const double* in = x.data() + static_cast<std::ptrdiff_t>(D) * particles_;
     for (int p = 0; p < particles_; ++p)
-      for (int k = 0; k < R; ++k) s.rotation[R * p + k] = in[R * order[p] + k];
+      for (int k = 0; k < R; ++k) s.rotation[R * p + k] = in[R * source_of(p) + k];
 
     double potential = 0.0, elastic = 0.0, virial = 0.0, sum_fn = 0.0;
     int contacts = 0, sliding = 0;
@@ -653,12 +669,13 @@ double System<D, T>::evaluate_frictional(const Eigen::VectorXd& x, Eigen::Vector
     double* out = force.data();
     double* out_rot = out + static_cast<std::ptrdiff_t>(D) * particles_;
     for (int p = 0; p < particles_; ++p) {
+      const int q = source_of(p);
       for (int k = 0; k < D; ++k) {
-        out[D * order[p] + k] = f[force_stride * p + k];
+        out[D * q + k] = f[force_stride * p + k];
         f[force_stride * p + k] = 0.0;
       }
       for (int k = 0; k < R; ++k) {
-        out_rot[R * order[p] + k] = torque[R * p + k];
+        out_rot[R * q + k] = torque[R * p + k];
         torque[R * p + k] = 0.0;
       }
     }
@@ -798,6 +815,32 @@ std::vector<StepContact<D>> System<D, T>::step_contacts(const Eigen::VectorXd& x
     (void)x;
   }
   return out;
+}
+
+template <int D, class T>
+Eigen::VectorXd System<D, T>::to_internal_order(const Eigen::VectorXd& x) const {
+  constexpr int R = rotation_block;
+  Eigen::VectorXd y(x.size());
+  const Eigen::Index rotations = static_cast<Eigen::Index>(D) * particles_;
+  for (int p = 0; p < particles_; ++p) {
+    const int i = order_[static_cast<std::size_t>(p)];
+    y.template segment<D>(D * p) = x.template segment<D>(D * i);
+    if constexpr (R > 0) y.template segment<R>(rotations + R * p) = x.template segment<R>(rotations + R * i);
+  }
+  return y;
+}
+
+template <int D, class T>
+Eigen::VectorXd System<D, T>::to_input_order(const Eigen::VectorXd& y) const {
+  constexpr int R = rotation_block;
+  Eigen::VectorXd x(y.size());
+  const Eigen::Index rotations = static_cast<Eigen::Index>(D) * particles_;
+  for (int p = 0; p < particles_; ++p) {
+    const int i = order_[static_cast<std::size_t>(p)];
+    x.template segment<D>(D * i) = y.template segment<D>(D * p);
+    if constexpr (R > 0) x.template segment<R>(rotations + R * i) = y.template segment<R>(rotations + R * p);
+  }
+  return x;
 }
 
 template <int D, class T>

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <numeric>
 
+#include <omp.h>
+
+#include "loosepack/core/parallel.hpp"
+
 namespace loosepack {
 
 namespace {
@@ -321,12 +325,11 @@ void VerletList<D>::build(const Box<D>& box, const double* x, const std::vector<
 }
 
 template <int D>
-void VerletList<D>::select(const ListParticle<D>* particles, double inner_skin) {
-  inner_skin_ = inner_skin;
-  candidates_.resize(ordered_.size());
-  candidate_pairs_.resize(ordered_.size());
+std::size_t VerletList<D>::select_range(const ListParticle<D>* particles, std::size_t begin,
+                                        std::size_t end, CompactPair* pairs, int* positions) const {
+  const double inner_skin = inner_skin_;
   std::size_t count = 0;
-  for (std::size_t k = 0; k < ordered_.size(); ++k) {
+  for (std::size_t k = begin; k < end; ++k) {
     const CompactPair& pair = ordered_[k];
     const ListParticle<D>& a = particles[pair.i];
     const ListParticle<D>& b = particles[pair.j];
@@ -334,13 +337,54 @@ void VerletList<D>::select(const ListParticle<D>* particles, double inner_skin) 
     double r2 = 0.0;
     for (int d = 0; d < D; ++d) r2 += (a.x[d] + shift[d] - b.x[d]) * (a.x[d] + shift[d] - b.x[d]);
     const double reach = a.radius + b.radius + inner_skin;
-    candidates_[count] = pair;
-    candidate_pairs_[count] = static_cast<int>(k);
+    pairs[count] = pair;
+    positions[count] = static_cast<int>(k);
     count += static_cast<std::size_t>(r2 < reach * reach);
   }
-  candidates_.resize(count);
-  candidate_pairs_.resize(count);
+  return count;
+}
+
+template <int D>
+void VerletList<D>::select(const ListParticle<D>* particles, double inner_skin) {
+  inner_skin_ = inner_skin;
   ++selections_;
+  const std::size_t total = ordered_.size();
+  const int team = parallel::threads();
+  if (team == 1 || static_cast<Eigen::Index>(total) < parallel::worth_splitting) {
+    candidates_.resize(total);
+    candidate_pairs_.resize(total);
+    const std::size_t count = select_range(particles, 0, total, candidates_.data(), candidate_pairs_.data());
+    candidates_.resize(count);
+    candidate_pairs_.resize(count);
+    return;
+  }
+  // Each thread selects from its share of the list into its own part; the parts are then
+  // joined in list order, so the candidates are those of one pass whatever the split.
+  select_parts_.resize(static_cast<std::size_t>(team));
+#pragma omp parallel num_threads(team)
+  {
+    const std::size_t parts = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t begin = total * t / parts, end = total * (t + 1) / parts;
+    SelectPart& part = select_parts_[t];
+    part.pairs.resize(end - begin);
+    part.positions.resize(end - begin);
+    part.count = select_range(particles, begin, end, part.pairs.data(), part.positions.data());
+#pragma omp barrier
+#pragma omp single
+    {
+      std::size_t count = 0;
+      for (std::size_t u = 0; u < parts; ++u) {
+        select_parts_[u].offset = count;
+        count += select_parts_[u].count;
+      }
+      candidates_.resize(count);
+      candidate_pairs_.resize(count);
+    }
+    std::copy_n(part.pairs.begin(), part.count, candidates_.begin() + static_cast<std::ptrdiff_t>(part.offset));
+    std::copy_n(part.positions.begin(), part.count,
+                candidate_pairs_.begin() + static_cast<std::ptrdiff_t>(part.offset));
+  }
 }
 
 template class CellList<2>;

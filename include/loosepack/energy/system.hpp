@@ -13,6 +13,7 @@
 #include "loosepack/contact/normal.hpp"
 #include "loosepack/contact/tangential.hpp"
 #include "loosepack/core/packing.hpp"
+#include "loosepack/core/parallel.hpp"
 #include "loosepack/energy/energy_anchor.hpp"
 #include "loosepack/neighbor/verlet_list.hpp"
 
@@ -182,6 +183,20 @@ class System {
   const VerletList<D>& neighbour_list() const { return list_; }
   int input_index(int internal) const { return order_[static_cast<std::size_t>(internal)]; }
 
+  // Coordinates (or forces) permuted into the internal order, positions and rotations
+  // each by input_index, and back. While use_internal_order(true), evaluate,
+  // set_energy_anchor and max_block_norm take and give vectors in the internal order:
+  // a minimiser's vectors are then split between threads as the force loop splits space,
+  // and read in the order the loop reads them. The other members keep the input order.
+  Eigen::VectorXd to_internal_order(const Eigen::VectorXd& x) const;
+  Eigen::VectorXd to_input_order(const Eigen::VectorXd& y) const;
+  void use_internal_order(bool on) { internal_order_ = on; }
+  bool in_internal_order() const { return internal_order_; }
+  // Whether a minimiser should run in the internal order: once its vectors are long
+  // enough to be summed in blocks (parallel::blocks_of) and no longer sit in the nearest
+  // caches. Below that the input order is kept, and with it the bits of small systems.
+  bool prefers_internal_order() const { return parallel::blocks_of(size()).count > 1; }
+
  private:
   // Copies x into the internal order; reselects the candidates or rebuilds the list as needed.
   void refresh(const Eigen::VectorXd& x);
@@ -241,6 +256,10 @@ class System {
   // pair loop reads neighbours close in memory; the list holds internal indices.
   // order_[p] is the input index of internal particle p.
   std::vector<int> order_;
+  bool internal_order_ = false;  // use_internal_order
+  // Input index of internal particle p in the current coordinates: order_[p], or p itself
+  // in the internal order.
+  int source_of(int p) const { return internal_order_ ? p : order_[static_cast<std::size_t>(p)]; }
   std::vector<ListParticle<D>> internal_;  // positions at the last x, radii
   // Forces per internal particle, D doubles each (unpadded: at large N the loop is bound by
   // memory traffic); zero between evaluations.

@@ -29,6 +29,25 @@ template <int D>
 struct FrictionalSystem<System<D, SpringTangential>> : std::true_type {
   static constexpr int dim = D;
 };
+
+template <Problem P>
+Summary run(Method method, P& problem, Eigen::VectorXd& x, const Options& o, const Callback& cb);
+
+// Runs a system's minimisation in its internal order (System::prefers_internal_order),
+// x permuted in and back out, even if the minimiser throws.
+template <class S>
+Summary in_internal_order(Method method, S& system, Eigen::VectorXd& x, const Options& o,
+                          const Callback& cb) {
+  Eigen::VectorXd y = system.to_internal_order(x);
+  struct Restore {
+    S& system;
+    ~Restore() { system.use_internal_order(false); }
+  } restore{system};
+  system.use_internal_order(true);
+  const Summary s = run(method, system, y, o, cb);
+  x = system.to_input_order(y);
+  return s;
+}
 }  // namespace detail
 
 // One minimisation of problem from x. Newton needs a packing's Hessian: on any other
@@ -37,6 +56,15 @@ struct FrictionalSystem<System<D, SpringTangential>> : std::true_type {
 template <Problem P>
 Summary minimise(Method method, P& problem, Eigen::VectorXd& x, const Options& o,
                  const Callback& cb = {}) {
+  if constexpr (detail::FrictionlessSystem<P>::value || detail::FrictionalSystem<P>::value)
+    if (method != Method::Newton && !problem.in_internal_order() && problem.prefers_internal_order())
+      return detail::in_internal_order(method, problem, x, o, cb);
+  return detail::run(method, problem, x, o, cb);
+}
+
+template <Problem P>
+Summary detail::run(Method method, P& problem, Eigen::VectorXd& x, const Options& o,
+                    const Callback& cb) {
   switch (method) {
     case Method::Fire: return fire(problem, x, o, cb);
     case Method::Cg: return cg(problem, x, o, cb);

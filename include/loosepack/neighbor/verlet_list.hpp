@@ -3,6 +3,7 @@
 // time, with the periodic image fixed at build time, so forces need no minimum-image
 // rounding. Valid while no particle has moved more than skin / 2 since the build. A second
 // level, the candidates, holds the pairs within a smaller inner skin for the force loop.
+#include <cstddef>
 #include <vector>
 
 #include "loosepack/core/box.hpp"
@@ -105,6 +106,16 @@ class VerletList {
   long builds_ = 0;
   std::vector<CompactPair> candidates_;
   std::vector<int> candidate_pairs_;
+  // The candidates among ordered_[begin, end), written to pairs and positions; their count.
+  std::size_t select_range(const ListParticle<D>* particles, std::size_t begin, std::size_t end,
+                           CompactPair* pairs, int* positions) const;
+  // One thread's share of a selection.
+  struct SelectPart {
+    std::vector<CompactPair> pairs;
+    std::vector<int> positions;
+    std::size_t count = 0, offset = 0;
+  };
+  std::vector<SelectPart> select_parts_;
   double inner_skin_ = 0.0;
   long selections_ = 0;
 };
