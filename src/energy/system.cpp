@@ -184,7 +184,7 @@ void System<D, T>::refresh(const Eigen::VectorXd& x) {
         largest = std::max(largest, d2);
       }
       return largest;
-    });
+    }, D);
     travel_ += std::sqrt(worst);
     select = travel_ > 0.5 * inner_skin_;
   }
@@ -199,7 +199,7 @@ void System<D, T>::refresh(const Eigen::VectorXd& x) {
         largest = std::max(largest, d2);
       }
       return largest;
-    });
+    }, D);
     const double slack = 0.5 * (skin_ - inner_skin_);
     build = worst > slack * slack;
   }
@@ -460,7 +460,7 @@ double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) 
       }
     }
   };
-  if (team == 1 || block_count == 1) {
+  if (block_count == 1 || !parallel::threaded(static_cast<Eigen::Index>(D) * particles_)) {
     if (direct) zero(0, particles_);
     for (int b = 0; b < block_count; ++b) run_block(b);
     add_spills(0, particles_);
@@ -710,7 +710,7 @@ double System<D, T>::max_block_norm(const Eigen::VectorXd& v) const {
       for (Eigen::Index b = begin; b < end; ++b)
         largest = std::max(largest, v.template segment<K>(offset + K * b).squaredNorm());
       return largest;
-    });
+    }, K);
   };
   const Eigen::Index positions = static_cast<Eigen::Index>(D) * particles_;
   double largest = largest_of.template operator()<D>(0, std::min<Eigen::Index>(v.size(), positions) / D);

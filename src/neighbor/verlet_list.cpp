@@ -349,8 +349,8 @@ void VerletList<D>::select(const ListParticle<D>* particles, double inner_skin) 
   inner_skin_ = inner_skin;
   ++selections_;
   const std::size_t total = ordered_.size();
-  const int team = parallel::threads();
-  if (team == 1 || static_cast<Eigen::Index>(total) < parallel::worth_splitting) {
+  // Split as the system of these particles is (parallel::threaded).
+  if (!parallel::threaded(static_cast<Eigen::Index>(D) * static_cast<Eigen::Index>(reference_.size()))) {
     candidates_.resize(total);
     candidate_pairs_.resize(total);
     const std::size_t count = select_range(particles, 0, total, candidates_.data(), candidate_pairs_.data());
@@ -360,6 +360,7 @@ void VerletList<D>::select(const ListParticle<D>* particles, double inner_skin) 
   }
   // Each thread selects from its share of the list into its own part; the parts are then
   // joined in list order, so the candidates are those of one pass whatever the split.
+  const int team = parallel::threads();
   select_parts_.resize(static_cast<std::size_t>(team));
 #pragma omp parallel num_threads(team)
   {

@@ -28,20 +28,24 @@ struct Blocks {
 };
 Blocks blocks_of(Eigen::Index n);
 constexpr Eigen::Index max_blocks = 512;
-// Below this many terms, elementwise work and maxima stay on one thread.
-constexpr Eigen::Index worth_splitting = 1 << 13;
+// Work on at most this many terms (coordinates, for a system's vectors and loops) stays on
+// one thread: a system of 4,096 particles in 3D, 12,288 coordinates, ran FIRE 1.7x slower on
+// two threads than on one, where the fork and join of each parallel region and the traffic
+// between the cores cost more than the split saves. The same bound as blocks_of's one block,
+// so a system is split in every respect or in none.
+constexpr Eigen::Index worth_threads = Eigen::Index{1} << 14;
+inline bool threaded(Eigen::Index terms) { return threads() > 1 && terms > worth_threads; }
 
 namespace detail {
 // Runs body(begin, end) over [0, n) split between the threads when there are several and n
 // is worth it; body must not throw.
 template <class Body>
 void split(Eigen::Index n, Body&& body) {
-  const int team = threads();
-  if (team == 1 || n < worth_splitting) {
+  if (!threaded(n)) {
     body(Eigen::Index{0}, n);
     return;
   }
-#pragma omp parallel num_threads(team)
+#pragma omp parallel num_threads(threads())
   {
     const Eigen::Index parts = omp_get_num_threads();
     const Eigen::Index t = omp_get_thread_num();
@@ -67,13 +71,13 @@ void each(Eigen::Index n, Body&& body) {
 }
 
 // The largest of term(begin, end) over a split of [0, n): exact, whatever the split. NaN
-// terms are skipped, as std::max(largest, NaN) does.
+// terms are skipped, as std::max(largest, NaN) does. Each index stands for terms_each terms
+// (a particle's coordinates) in deciding whether to split.
 template <class Term>
-double max_over(Eigen::Index n, Term&& term) {
-  const int team = threads();
-  if (team == 1 || n < worth_splitting) return term(Eigen::Index{0}, n);
+double max_over(Eigen::Index n, Term&& term, Eigen::Index terms_each = 1) {
+  if (!threaded(n * terms_each)) return term(Eigen::Index{0}, n);
   double largest[max_blocks];
-  const int parts = std::min<int>(team, max_blocks);
+  const int parts = std::min<int>(threads(), max_blocks);
 #pragma omp parallel for schedule(static) num_threads(parts)
   for (int t = 0; t < parts; ++t) largest[t] = term(n * t / parts, n * (t + 1) / parts);
   double out = largest[0];
