@@ -818,29 +818,18 @@ std::vector<StepContact<D>> System<D, T>::step_contacts(const Eigen::VectorXd& x
 }
 
 template <int D, class T>
-Eigen::VectorXd System<D, T>::to_internal_order(const Eigen::VectorXd& x) const {
+Eigen::VectorXd System<D, T>::permuted(const Eigen::VectorXd& v, bool into_internal) const {
   constexpr int R = rotation_block;
-  Eigen::VectorXd y(x.size());
+  Eigen::VectorXd out(v.size());
   const Eigen::Index rotations = static_cast<Eigen::Index>(D) * particles_;
   for (int p = 0; p < particles_; ++p) {
     const int i = order_[static_cast<std::size_t>(p)];
-    y.template segment<D>(D * p) = x.template segment<D>(D * i);
-    if constexpr (R > 0) y.template segment<R>(rotations + R * p) = x.template segment<R>(rotations + R * i);
+    const int from = into_internal ? i : p, to = into_internal ? p : i;
+    out.template segment<D>(D * to) = v.template segment<D>(D * from);
+    if constexpr (R > 0)
+      out.template segment<R>(rotations + R * to) = v.template segment<R>(rotations + R * from);
   }
-  return y;
-}
-
-template <int D, class T>
-Eigen::VectorXd System<D, T>::to_input_order(const Eigen::VectorXd& y) const {
-  constexpr int R = rotation_block;
-  Eigen::VectorXd x(y.size());
-  const Eigen::Index rotations = static_cast<Eigen::Index>(D) * particles_;
-  for (int p = 0; p < particles_; ++p) {
-    const int i = order_[static_cast<std::size_t>(p)];
-    x.template segment<D>(D * i) = y.template segment<D>(D * p);
-    if constexpr (R > 0) x.template segment<R>(rotations + R * i) = y.template segment<R>(rotations + R * p);
-  }
-  return x;
+  return out;
 }
 
 template <int D, class T>

@@ -188,8 +188,8 @@ class System {
   // set_energy_anchor and max_block_norm take and give vectors in the internal order:
   // a minimiser's vectors are then split between threads as the force loop splits space,
   // and read in the order the loop reads them. The other members keep the input order.
-  Eigen::VectorXd to_internal_order(const Eigen::VectorXd& x) const;
-  Eigen::VectorXd to_input_order(const Eigen::VectorXd& y) const;
+  Eigen::VectorXd to_internal_order(const Eigen::VectorXd& x) const { return permuted(x, true); }
+  Eigen::VectorXd to_input_order(const Eigen::VectorXd& y) const { return permuted(y, false); }
   void use_internal_order(bool on) { internal_order_ = on; }
   bool in_internal_order() const { return internal_order_; }
   // Whether a minimiser should run in the internal order: once its vectors are long
@@ -198,6 +198,7 @@ class System {
   bool prefers_internal_order() const { return parallel::blocks_of(size()).count > 1; }
 
  private:
+  Eigen::VectorXd permuted(const Eigen::VectorXd& v, bool into_internal) const;
   // Copies x into the internal order; reselects the candidates or rebuilds the list as needed.
   void refresh(const Eigen::VectorXd& x);
   void gather_internal_x();
