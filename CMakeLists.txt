@@ -73,6 +73,7 @@ add_library(loosepack_core
   src/rigidity/compatibility.cpp
   src/rigidity/spectrum.cpp
   src/rigidity/analyse.cpp
+  src/rigidity/moduli.cpp
   src/sweep/plan.cpp
   src/sweep/process_pool.cpp
   src/sweep/machine.cpp

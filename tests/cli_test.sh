@@ -137,6 +137,13 @@ done
 grep -qi "verdict" "$work/out" && pass || fail "analyse prints no table"
 expect 0 "" -- analyse "$scenes/s2d_086.json" --json "$work/random.json"
 grep -q '"verdict": "hypostatic"' "$work/random.json" && pass || fail "an unrelaxed random state is not hypostatic"
+# The bulk modulus: a positive number for the jammed state, null for the unrelaxed one.
+python3 - "$work/rigidity.json" "$work/random.json" <<'PY' && pass || fail "analyse bulk_modulus"
+import json, sys
+jammed, random = (json.load(open(p)) for p in sys.argv[1:])
+assert 0 < jammed["bulk_modulus"] < jammed["bulk_modulus_affine"], jammed
+assert random["bulk_modulus"] is None and random["bulk_modulus_affine"] is None, random
+PY
 
 # A frictional triangle of pressed discs: no rattlers with friction, one floppy mode.
 printf '{"format": "loosepack-state/1", "dim": 2, "box": [10, 10], "mu": 0.5, "diameters": [1, 1, 1], "positions": [[5.5196152422706632, 5], [4.7401923788646684, 5.45], [4.7401923788646684, 4.55]]}' >"$work/triangle.json"

@@ -12,6 +12,7 @@
 #include "loosepack/rigidity/contact_kinematics.hpp"
 #include "loosepack/rigidity/dof_map.hpp"
 #include "loosepack/rigidity/hessian.hpp"
+#include "loosepack/rigidity/moduli.hpp"
 #include "loosepack/rigidity/spectrum.hpp"
 #include "loosepack/rigidity/suitesparse.hpp"
 
@@ -158,6 +159,16 @@ RigidityReport analyse_rigidity(const Packing<D>& packing, const RigidityOptions
   RigidityReport r = analyse_network(net, options);
   r.seconds.network = network_seconds;
   r.seconds.total += network_seconds;
+  // The moduli are the response of a minimum: of a balanced state with a rigid backbone.
+  constexpr double moduli_max_residual = 1e-6;
+  if (!net.frictional && r.max_residual <= moduli_max_residual && r.floppy_modes == 0 &&
+      r.hessian_zero_modes == 0 && r.hessian_negative_modes == 0) {
+    const auto t = Clock::now();
+    const BulkModulus b = bulk_modulus(net, packing.box.volume());
+    r.bulk_modulus = b.bulk;
+    r.bulk_modulus_affine = b.affine;
+    r.seconds.total += since(t);
+  }
   return r;
 }
 
@@ -185,6 +196,8 @@ nlohmann::json to_json(const RigidityReport& r) {
       {"zero_eigenvalue_tolerance", r.zero_eigenvalue_tolerance},
       {"lowest_eigenvalue", r.lowest_eigenvalue ? nlohmann::json(*r.lowest_eigenvalue) : nlohmann::json()},
       {"hessian_asymmetry", r.hessian_asymmetry},
+      {"bulk_modulus", r.bulk_modulus ? nlohmann::json(*r.bulk_modulus) : nlohmann::json()},
+      {"bulk_modulus_affine", r.bulk_modulus_affine ? nlohmann::json(*r.bulk_modulus_affine) : nlohmann::json()},
       {"z", r.z},
       {"z_iso", r.z_iso},
       {"isostatic_contacts", r.isostatic_contacts},
@@ -229,6 +242,9 @@ std::string format_report(const RigidityReport& r) {
   line("isostatic contacts", fmt::format("{:.6g} (excess {:.6g}; constraints {:+d})",
                                          r.isostatic_contacts, r.excess_contacts,
                                          static_cast<long long>(r.excess_constraints)));
+  line("bulk modulus B", r.bulk_modulus ? fmt::format("{:.6g} (affine {:.6g})", *r.bulk_modulus,
+                                                      *r.bulk_modulus_affine)
+                                        : "- (frictionless, balanced to 1e-6, rigid backbone only)");
   line("max residual", fmt::format("{:.3g} (of the mean normal force)", r.max_residual));
   line("verdict", to_string(r.verdict));
   line("seconds", fmt::format("{:.3f} (assembly {:.3f}, rank {:.3f}, factorisation {:.3f}, "

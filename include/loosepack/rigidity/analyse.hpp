@@ -62,6 +62,8 @@ struct RigidityReport {
   double zero_eigenvalue_tolerance = 0.0;
   std::optional<double> lowest_eigenvalue;  // smallest Hessian eigenvalue above the tolerance
   std::string lowest_eigenvalue_note;
+  // Frictionless states with a rigid backbone (rigidity/moduli.hpp); empty otherwise.
+  std::optional<double> bulk_modulus, bulk_modulus_affine;
   double hessian_asymmetry = 0.0;  // max |H - H^T| / max |H| (frictional only)
   double z = 0.0;                  // 2 N_c' / N'
   // Isostatic counts. The exact one for this packing: constraints = dofs + 1, i.e.
