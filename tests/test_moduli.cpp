@@ -11,6 +11,7 @@
 #include "loosepack/minimise/minimise.hpp"
 #include "loosepack/rigidity/moduli.hpp"
 #include "test_helpers.hpp"
+#include "test_rigidity_helpers.hpp"
 
 using namespace loosepack;
 
@@ -46,18 +47,8 @@ Packing<D> strained(const Packing<D>& p, double e) {
 TEST_CASE("the bulk modulus of an fcc crystal is the analytic one, with no relaxation", "[rigidity]") {
   // 3 x 3 x 3 cubic cells of 4 sites, nearest neighbours a = 0.99 apart, diameters 1: every
   // particle overlaps its 12 neighbours by delta = 0.01.
-  const int cells = 3;
-  const double a = 0.99, cube = a * std::sqrt(2.0);
-  Packing<3> p;
-  p.box.side = cells * cube;
-  const Vec<3> basis[4] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  for (int i = 0; i < cells; ++i)
-    for (int j = 0; j < cells; ++j)
-      for (int k = 0; k < cells; ++k)
-        for (const Vec<3>& b : basis) {
-          p.positions.push_back(cube * (Vec<3>(i, j, k) + b));
-          p.diameters.push_back(1.0);
-        }
+  const double a = 0.99;
+  const Packing<3> p = test::fcc_crystal(3, a * std::sqrt(2.0));
   const double delta = 1.0 - a;
   // E = 6 N k (1 - a)^2 / 2 and V = N a^3 / sqrt(2), so V d^2E/dV^2 = (2 sqrt 2 / 3)(k / a)(1 + 2 delta / a).
   const double analytic = 2.0 * std::sqrt(2.0) / 3.0 * p.kn / a * (1.0 + 2.0 * delta / a);

@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 
 #include "loosepack/analysis/rattlers.hpp"
+#include "loosepack/core/packing.hpp"
 #include "loosepack/rigidity/compatibility.hpp"
 #include "loosepack/rigidity/hessian.hpp"
 
@@ -40,5 +41,20 @@ Eigen::VectorXd dense_spectrum(const rigidity::ContactNetwork<D>& net) {
 }
 
 inline long count_below(const Eigen::VectorXd& v, double x) { return (v.array() < x).count(); }
+
+// Face-centred cubic, cells^3 cubic cells of side a: nearest neighbours at a / sqrt(2).
+inline Packing<3> fcc_crystal(int cells, double a) {
+  Packing<3> p;
+  p.box.side = cells * a;
+  const Vec<3> basis[4] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  for (int i = 0; i < cells; ++i)
+    for (int j = 0; j < cells; ++j)
+      for (int k = 0; k < cells; ++k)
+        for (const auto& b : basis) {
+          p.positions.push_back(a * (Vec<3>(i + 0.25, j + 0.25, k + 0.25) + b));
+          p.diameters.push_back(1.0);
+        }
+  return p;
+}
 
 }  // namespace loosepack::test

@@ -40,21 +40,6 @@ Packing<2> hexagonal_crystal(double a) {
   return p;
 }
 
-// Face-centred cubic, cells^3 cubic cells of side a: nearest neighbours at a / sqrt(2).
-Packing<3> fcc_crystal(int cells, double a) {
-  Packing<3> p;
-  p.box.side = cells * a;
-  const Vec<3> basis[4] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  for (int i = 0; i < cells; ++i)
-    for (int j = 0; j < cells; ++j)
-      for (int k = 0; k < cells; ++k)
-        for (const auto& b : basis) {
-          p.positions.push_back(a * (Vec<3>(i + 0.25, j + 0.25, k + 0.25) + b));
-          p.diameters.push_back(1.0);
-        }
-  return p;
-}
-
 }  // namespace
 
 TEST_CASE("a triangle of three pressed discs has one floppy mode: its rotation", "[rigidity]") {
@@ -160,7 +145,7 @@ TEST_CASE("a compressed hexagonal crystal is rigid and hyperstatic", "[rigidity]
 
 TEST_CASE("a compressed fcc crystal is rigid", "[rigidity]") {
   // Nearest neighbours at 0.99: overlap 0.01 with all twelve.
-  const ContactNetwork<3> net = frictionless_network(fcc_crystal(3, 0.99 * std::sqrt(2.0)));
+  const ContactNetwork<3> net = frictionless_network(test::fcc_crystal(3, 0.99 * std::sqrt(2.0)));
   const RigidityReport rep = analyse_network(net);
   const int n = 108;
   CHECK(rep.backbone_contacts == 6 * n);
