@@ -19,9 +19,7 @@ inline Eigen::Index dense_rank(const rigidity::SparseMatrix& a, double relative_
 
 template <int D>
 std::vector<bool> rattlers_of(const rigidity::ContactNetwork<D>& net) {
-  std::vector<std::pair<int, int>> pairs;
-  for (const auto& c : net.contacts) pairs.emplace_back(c.i, c.j);
-  return find_rattlers(net.particles, pairs, rattler_min_contacts(D, net.frictional)).rattler;
+  return rigidity::coordination_of(net).rattler;
 }
 
 // Eigenvalues of the Hessian of the non-rattlers on the complement of the translations,

@@ -79,11 +79,7 @@ RigidityReport analyse_network(const ContactNetwork<D>& net, const RigidityOptio
   if (net.contacts.empty())
     throw InputError("the state has no contacts (no two particles overlap): there is nothing "
                      "rigid to analyse");
-  std::vector<std::pair<int, int>> pairs;
-  pairs.reserve(net.contacts.size());
-  for (const auto& c : net.contacts) pairs.emplace_back(c.i, c.j);
-  const Coordination coordination =
-      find_rattlers(net.particles, pairs, rattler_min_contacts(D, net.frictional));
+  const Coordination coordination = coordination_of(net);
   r.rattlers = coordination.rattlers;
   r.backbone_particles = net.particles - coordination.rattlers;
   r.backbone_contacts = coordination.backbone_contacts;

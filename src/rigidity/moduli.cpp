@@ -1,12 +1,7 @@
 #include "loosepack/rigidity/moduli.hpp"
 
-#include <utility>
-#include <vector>
-
 #include <Eigen/Core>
-#include <fmt/format.h>
 
-#include "loosepack/analysis/rattlers.hpp"
 #include "loosepack/core/errors.hpp"
 #include "loosepack/rigidity/dof_map.hpp"
 #include "loosepack/rigidity/hessian.hpp"
@@ -28,10 +23,7 @@ BulkModulus bulk_modulus(const ContactNetwork<D>& net, double volume) {
     throw InputError("the bulk modulus is computed for frictionless states (mu = 0) only");
   if (net.contacts.empty())
     throw InputError("the state has no contacts: it has no bulk modulus");
-  std::vector<std::pair<int, int>> pairs;
-  pairs.reserve(net.contacts.size());
-  for (const auto& c : net.contacts) pairs.emplace_back(c.i, c.j);
-  const Coordination coordination = find_rattlers(net.particles, pairs, rattler_min_contacts(D, false));
+  const Coordination coordination = coordination_of(net);
   if (coordination.rattlers == net.particles)
     throw InputError("every particle is a rattler: the state is not jammed and has no bulk modulus");
 

@@ -2,6 +2,7 @@
 
 #include <map>
 #include <utility>
+#include <vector>
 
 #include "loosepack/energy/system.hpp"
 
@@ -62,11 +63,22 @@ ContactNetwork<D> contact_network(const Packing<D>& packing) {
   return packing.frictional() ? frictional_network(packing) : frictionless_network(packing);
 }
 
+template <int D>
+Coordination coordination_of(const ContactNetwork<D>& net) {
+  std::vector<std::pair<int, int>> pairs;
+  pairs.reserve(net.contacts.size());
+  for (const auto& c : net.contacts) pairs.emplace_back(c.i, c.j);
+  return find_rattlers(net.particles, pairs, rattler_min_contacts(D, net.frictional));
+}
+
 template ContactNetwork<2> frictionless_network(const Packing<2>&);
 template ContactNetwork<3> frictionless_network(const Packing<3>&);
 template ContactNetwork<2> frictional_network(const Packing<2>&);
 template ContactNetwork<3> frictional_network(const Packing<3>&);
 template ContactNetwork<2> contact_network(const Packing<2>&);
 template ContactNetwork<3> contact_network(const Packing<3>&);
+
+template Coordination coordination_of(const ContactNetwork<2>&);
+template Coordination coordination_of(const ContactNetwork<3>&);
 
 }  // namespace loosepack::rigidity

@@ -4,6 +4,7 @@
 // stiffness needs. Frictional contacts carry the committed spring and the sliding flag.
 #include <vector>
 
+#include "loosepack/analysis/rattlers.hpp"
 #include "loosepack/core/packing.hpp"
 
 namespace loosepack::rigidity {
@@ -45,6 +46,11 @@ ContactNetwork<D> frictionless_network(const Packing<D>& packing);
 // and sliding flags at zero displacement from the packing's positions.
 template <int D>
 ContactNetwork<D> frictional_network(const Packing<D>& packing);
+
+// The rattlers of the network (analysis/rattlers.hpp, the rule of its friction) and the
+// coordination of what remains.
+template <int D>
+Coordination coordination_of(const ContactNetwork<D>& net);
 
 // frictional_network for mu > 0, frictionless_network otherwise.
 template <int D>
