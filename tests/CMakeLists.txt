@@ -30,6 +30,7 @@ add_executable(loosepack_tests
   test_threads.cpp
   test_internal_order.cpp
   test_moduli.cpp
+  test_lees_edwards.cpp
 )
 target_link_libraries(loosepack_tests PRIVATE loosepack_core Catch2::Catch2)
 # Catch2's runner: its header-only implementation takes a sanitized -O2 build 90 s to

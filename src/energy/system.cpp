@@ -27,13 +27,17 @@ System<D, T>::System(const Packing<D>& packing, double skin, double inner_skin)
   radii_.reserve(packing.diameters.size());
   for (double d : packing.diameters) radii_.push_back(0.5 * d);
   const double d_max = 2.0 * *std::max_element(radii_.begin(), radii_.end());
-  // Minimum image sees one copy of each neighbour only while L > 2 (d_max + skin).
-  if (box_.side <= 2.0 * d_max)
+  // Minimum image sees one copy of each neighbour only while the box is wider than
+  // 2 (d_max + skin) across every pair of faces.
+  if (!(std::abs(box_.shear) <= 0.5))
+    throw InputError(fmt::format("box shear {} is outside [-0.5, 0.5]", box_.shear));
+  const double width = box_.width();
+  if (width <= 2.0 * d_max)
     throw InputError(fmt::format(
-        "box side {:.6g} is not larger than twice the largest diameter {:.6g}: a particle "
+        "box {} {:.6g} is not larger than twice the largest diameter {:.6g}: a particle "
         "would touch two images of another; use more particles",
-        box_.side, d_max));
-  skin_ = std::min(skin, 0.5 * box_.side - d_max - 1e-12 * box_.side);
+        box_.sheared() ? "width" : "side", width, d_max));
+  skin_ = std::min(skin, 0.5 * width - d_max - 1e-12 * width);
   inner_skin_ = std::min(inner_skin, skin_);
 
   const auto n = static_cast<std::size_t>(particles_);

@@ -30,7 +30,9 @@ template <int D>
 bool CellList<D>::build(const Box<D>& box, const ListParticle<D>* particles, int n, double cutoff) {
   // A dilute scene in a huge box would ask for more cells than particles (or overflow int):
   // cells larger than the cut-off stay correct, so their count is capped at about 4 n.
-  const double fit = std::floor(box.side / cutoff);
+  // Cells are cut in the box's own coordinates (x - shear y, y, z), whose x planes lean:
+  // a cell holds every pair closer than the cut-off while its width across them does.
+  const double fit = std::floor(box.width() / cutoff);
   const double cap = std::max(3.0, std::ceil(std::pow(4.0 * std::max(n, 1), 1.0 / D)));
   if (!(fit >= 3.0)) return false;
   per_side_ = static_cast<int>(std::min(fit, cap));
@@ -43,12 +45,16 @@ bool CellList<D>::build(const Box<D>& box, const ListParticle<D>* particles, int
   folded_.resize(count);
   image_.resize(static_cast<std::size_t>(D) * count);
   const double scale = per_side_ / box.side;
+  const bool sheared = box.sheared();
   const auto cell_of = [&](const ListParticle<D>& p, double* folded, double* image) {
     int c = 0;
     for (int k = D - 1; k >= 0; --k) {
-      fold(p.x[k], box.side, folded[k], image[k]);
+      // x is folded along the leaning axis; y is already folded.
+      const double along = k == 0 && sheared ? p.x[0] - box.shear * p.x[1] : p.x[k];
+      fold(along, box.side, folded[k], image[k]);
       const int ck = std::min(static_cast<int>(folded[k] * scale), per_side_ - 1);
       c = c * per_side_ + ck;
+      if (k == 0 && sheared) folded[0] += box.shear * folded[1];
     }
     return c;
   };
@@ -122,8 +128,7 @@ int VerletList<D>::image_of(const double* k) {
     for (int d = D - 1; d >= 0; --d) code = 3 * code + static_cast<int>(k[d]) + 1;
     return code;
   }
-  Vec<D> shift;
-  for (int d = 0; d < D; ++d) shift[d] = k[d] * side_;
+  const Vec<D> shift = box_.lattice(k);
   for (std::size_t s = ipow3(D); s < shifts_.size(); ++s)
     if (shifts_[s] == shift) return static_cast<int>(s);
   shifts_.push_back(shift);
@@ -180,13 +185,15 @@ void VerletList<D>::build_all_pairs(const Box<D>& box, const ListParticle<D>* pa
   row_start_.assign(static_cast<std::size_t>(n) + 1, 0);
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
-      double k[D], r2 = 0.0;
-      for (int d = 0; d < D; ++d) {
-        const double r = particles[i].x[d] - particles[j].x[d];
+      // The y image first: across the y faces a sheared box moves x.
+      double k[D], image[D], r2 = 0.0;
+      for (int d = D - 1; d >= 0; --d) {
+        double r = particles[i].x[d] - particles[j].x[d];
+        if (d == 0 && box.sheared()) r += k[1] * box.shear * box.side;
         k[d] = -std::nearbyint(r / box.side);
-        const double image = r + k[d] * box.side;
-        r2 += image * image;
+        image[d] = r + k[d] * box.side;
       }
+      for (int d = 0; d < D; ++d) r2 += image[d] * image[d];
       const double reach = particles[i].radius + particles[j].radius + skin_;
       if (r2 < reach * reach) sorted_entries_.push_back({j, image_of(k)});
     }
@@ -224,14 +231,15 @@ void VerletList<D>::build_from_cells(const Box<D>& box, int n) {
     for (int d = 0, rest = c; d < D; ++d, rest /= per_side) coord[d] = rest % per_side;
     for (int a = centre; a < stencil; ++a) {
       int other = 0, wraps = 0;
-      double offset[D];
+      double wrap_count[D];
       for (int d = D - 1; d >= 0; --d) {
         const int raw = coord[d] + digit[a][d] - 1;
         const int wrap = raw < 0 ? -1 : (raw >= per_side ? 1 : 0);
         other = other * per_side + raw - wrap * per_side;
         wraps = 3 * wraps + wrap + 1;
-        offset[d] = wrap * box.side;
+        wrap_count[d] = wrap;
       }
+      const Vec<D> offset = box.lattice(wrap_count);
       for (int t = cells_.first(other); t < cells_.first(other + 1); ++t) {
         Neighbour q;
         for (int d = 0; d < D; ++d) q.particle.x[d] = folded[t].x[d] + offset[d];
@@ -290,13 +298,15 @@ void VerletList<D>::build_from_cells(const Box<D>& box, int n) {
 template <int D>
 void VerletList<D>::build(const Box<D>& box, const ListParticle<D>* particles, int n, double skin) {
   skin_ = skin;
-  side_ = box.side;
+  box_ = box;
   pairs_.clear();
   ordered_.clear();
   shifts_.resize(ipow3(D));
-  for (int code = 0; code < ipow3(D); ++code)
-    for (int d = 0, rest = code; d < D; ++d, rest /= 3)
-      shifts_[static_cast<std::size_t>(code)][d] = (rest % 3 - 1) * side_;
+  for (int code = 0; code < ipow3(D); ++code) {
+    double k[D];
+    for (int d = 0, rest = code; d < D; ++d, rest /= 3) k[d] = rest % 3 - 1;
+    shifts_[static_cast<std::size_t>(code)] = box.lattice(k);
+  }
   double r_max = 0.0;
   for (int i = 0; i < n; ++i) r_max = std::max(r_max, particles[i].radius);
   if (cells_.build(box, particles, n, 2.0 * r_max + skin))

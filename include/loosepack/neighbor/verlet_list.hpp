@@ -37,7 +37,7 @@ class VerletList {
   // Positions at the last build (radii as given then).
   const std::vector<ListParticle<D>>& reference() const { return reference_; }
 
-  // Every pair sorted by (i, j). Each shift is a whole number of box sides, the same for a
+  // Every pair sorted by (i, j). Each shift is a lattice vector of the box, the same for a
   // pair whatever the build it came from.
   const std::vector<NeighbourPair<D>>& pairs() const { return pairs_; }
   // The same pairs in the order of the force loop, (i, image, j), images ordered by their
@@ -101,7 +101,7 @@ class VerletList {
   std::vector<int> row_start_;
   std::vector<Entry> sorted_entries_;
   CellList<D> cells_;
-  double side_ = 0.0;
+  Box<D> box_;
   double skin_ = 0.0;
   long builds_ = 0;
   std::vector<CompactPair> candidates_;
