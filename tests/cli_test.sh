@@ -137,12 +137,19 @@ done
 grep -qi "verdict" "$work/out" && pass || fail "analyse prints no table"
 expect 0 "" -- analyse "$scenes/s2d_086.json" --json "$work/random.json"
 grep -q '"verdict": "hypostatic"' "$work/random.json" && pass || fail "an unrelaxed random state is not hypostatic"
-# The bulk modulus: a positive number for the jammed state, null for the unrelaxed one.
-python3 - "$work/rigidity.json" "$work/random.json" <<'PY' && pass || fail "analyse bulk_modulus"
+# The moduli: positive numbers and a D^2 x D^2 tensor for the jammed state, null for the
+# unrelaxed one.
+python3 - "$work/rigidity.json" "$work/random.json" <<'PY' && pass || fail "analyse moduli"
 import json, sys
 jammed, random = (json.load(open(p)) for p in sys.argv[1:])
 assert 0 < jammed["bulk_modulus"] < jammed["bulk_modulus_affine"], jammed
-assert random["bulk_modulus"] is None and random["bulk_modulus_affine"] is None, random
+assert 0 < jammed["shear_modulus"] < jammed["shear_modulus_affine"], jammed
+d = jammed["dim"]
+c = jammed["elastic_tensor"]
+assert len(c) == d * d and all(len(row) == d * d for row in c), c
+assert abs(sum(c[i * d + i][k * d + k] for i in range(d) for k in range(d)) / d**2 - jammed["bulk_modulus"]) < 1e-9 * jammed["bulk_modulus"]
+for key in ("bulk_modulus", "bulk_modulus_affine", "shear_modulus", "shear_modulus_affine", "elastic_tensor"):
+    assert random[key] is None, (key, random)
 PY
 
 # A frictional triangle of pressed discs: no rattlers with friction, one floppy mode.

@@ -160,10 +160,17 @@ RigidityReport analyse_rigidity(const Packing<D>& packing, const RigidityOptions
   if (!net.frictional && r.max_residual <= moduli_max_residual && r.floppy_modes == 0 &&
       r.hessian_zero_modes == 0 && r.hessian_negative_modes == 0) {
     const auto t = Clock::now();
-    const BulkModulus b = bulk_modulus(net, packing.box.volume());
-    r.bulk_modulus = b.bulk;
-    r.bulk_modulus_affine = b.affine;
-    r.seconds.total += since(t);
+    const ElasticConstants<D> e = elastic_constants(net, packing.box.volume());
+    r.bulk_modulus = e.bulk();
+    r.bulk_modulus_affine = e.bulk_affine();
+    r.shear_modulus = e.shear();
+    r.shear_modulus_affine = e.shear_affine();
+    r.elastic_tensor.assign(D * D, std::vector<double>(D * D));
+    for (int row = 0; row < D * D; ++row)
+      for (int col = 0; col < D * D; ++col)
+        r.elastic_tensor[static_cast<std::size_t>(row)][static_cast<std::size_t>(col)] = e.relaxed(row, col);
+    r.seconds.moduli = since(t);
+    r.seconds.total += r.seconds.moduli;
   }
   return r;
 }
@@ -194,6 +201,9 @@ nlohmann::json to_json(const RigidityReport& r) {
       {"hessian_asymmetry", r.hessian_asymmetry},
       {"bulk_modulus", r.bulk_modulus ? nlohmann::json(*r.bulk_modulus) : nlohmann::json()},
       {"bulk_modulus_affine", r.bulk_modulus_affine ? nlohmann::json(*r.bulk_modulus_affine) : nlohmann::json()},
+      {"shear_modulus", r.shear_modulus ? nlohmann::json(*r.shear_modulus) : nlohmann::json()},
+      {"shear_modulus_affine", r.shear_modulus_affine ? nlohmann::json(*r.shear_modulus_affine) : nlohmann::json()},
+      {"elastic_tensor", r.elastic_tensor.empty() ? nlohmann::json() : nlohmann::json(r.elastic_tensor)},
       {"z", r.z},
       {"z_iso", r.z_iso},
       {"isostatic_contacts", r.isostatic_contacts},
@@ -207,6 +217,7 @@ nlohmann::json to_json(const RigidityReport& r) {
         {"rank", r.seconds.rank},
         {"factorisation", r.seconds.factorisation},
         {"eigenvalue", r.seconds.eigenvalue},
+        {"moduli", r.seconds.moduli},
         {"total", r.seconds.total}}},
   };
   if (!r.lowest_eigenvalue_note.empty()) j["lowest_eigenvalue_note"] = r.lowest_eigenvalue_note;
@@ -241,11 +252,15 @@ std::string format_report(const RigidityReport& r) {
   line("bulk modulus B", r.bulk_modulus ? fmt::format("{:.6g} (affine {:.6g})", *r.bulk_modulus,
                                                       *r.bulk_modulus_affine)
                                         : "- (frictionless, balanced to 1e-6, rigid backbone only)");
+  if (r.shear_modulus)
+    line("shear modulus G", fmt::format("{:.6g} (affine {:.6g}; G/B {:.4g})", *r.shear_modulus,
+                                        *r.shear_modulus_affine, *r.shear_modulus / *r.bulk_modulus));
   line("max residual", fmt::format("{:.3g} (of the mean normal force)", r.max_residual));
   line("verdict", to_string(r.verdict));
   line("seconds", fmt::format("{:.3f} (assembly {:.3f}, rank {:.3f}, factorisation {:.3f}, "
-                              "eigenvalue {:.3f})", r.seconds.total, r.seconds.assembly,
-                              r.seconds.rank, r.seconds.factorisation, r.seconds.eigenvalue));
+                              "eigenvalue {:.3f}, moduli {:.3f})", r.seconds.total, r.seconds.assembly,
+                              r.seconds.rank, r.seconds.factorisation, r.seconds.eigenvalue,
+                              r.seconds.moduli));
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -34,6 +35,7 @@ struct RigidityTimings {
   double rank = 0.0;           // SPQR
   double factorisation = 0.0;  // CHOLMOD, for the mode counts
   double eigenvalue = 0.0;     // shift-invert Lanczos
+  double moduli = 0.0;         // elastic constants (rigidity/moduli.hpp)
   double total = 0.0;
 };
 
@@ -63,7 +65,9 @@ struct RigidityReport {
   std::optional<double> lowest_eigenvalue;  // smallest Hessian eigenvalue above the tolerance
   std::string lowest_eigenvalue_note;
   // Frictionless states with a rigid backbone (rigidity/moduli.hpp); empty otherwise.
-  std::optional<double> bulk_modulus, bulk_modulus_affine;
+  std::optional<double> bulk_modulus, bulk_modulus_affine, shear_modulus, shear_modulus_affine;
+  // C_ijkl at row i D + j, column k D + l (D^2 x D^2), positions relaxed.
+  std::vector<std::vector<double>> elastic_tensor;
   double hessian_asymmetry = 0.0;  // max |H - H^T| / max |H| (frictional only)
   double z = 0.0;                  // 2 N_c' / N'
   // Isostatic counts. The exact one for this packing: constraints = dofs + 1, i.e.
