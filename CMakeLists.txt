@@ -66,6 +66,7 @@ add_library(loosepack_core
   src/protocol/checkpoint.cpp
   src/protocol/run_outputs.cpp
   src/protocol/relax_state.cpp
+  src/protocol/shear.cpp
   src/io/packing_output.cpp
   src/rigidity/suitesparse.cpp
   src/rigidity/network.cpp
@@ -125,6 +126,7 @@ add_executable(loosepack
   src/cli/convert.cpp
   src/cli/random.cpp
   src/cli/analyse.cpp
+  src/cli/shear.cpp
   src/cli/bench.cpp
   src/cli/sweep.cpp
   src/cli/aggregate.cpp

@@ -126,7 +126,7 @@ py::array springs_view(State& s, py::handle self, bool pairs) {
 // A state from arrays, read as a state file's contents would be (same checks and messages).
 State state_from_arrays(py::array_t<double, py::array::c_style | py::array::forcecast> positions,
                         py::array_t<double, py::array::c_style | py::array::forcecast> diameters, double box,
-                        double mu, double kn, double kt) {
+                        double mu, double kn, double kt, double shear) {
   if (positions.ndim() != 2 || (positions.shape(1) != 2 && positions.shape(1) != 3))
     throw InputError(fmt::format("positions must be an N x 2 or N x 3 array, got shape ({})",
                                  [&] {
@@ -143,6 +143,7 @@ State state_from_arrays(py::array_t<double, py::array::c_style | py::array::forc
   j["format"] = state_format;
   j["dim"] = dim;
   j["box"] = std::vector<double>(static_cast<std::size_t>(dim), box);
+  j["shear"] = shear;  // checked by the reader: finite, |shear| <= 1/2
   j["mu"] = mu;
   j["kn"] = kn;
   j["kt"] = kt;
@@ -531,10 +532,12 @@ PYBIND11_MODULE(_loosepack, m) {
 material constants mu, kn, kt and the committed contact springs (what a loosepack-state/1
 file holds).
 
-State(positions, diameters, box, mu=0.0, kn=1.0, kt=1.0)
-  positions  N x D array (D = 2 or 3), wrapped into [0, L)
+State(positions, diameters, box, mu=0.0, kn=1.0, kt=1.0, shear=0.0)
+  positions  N x D array (D = 2 or 3), wrapped into the box
   diameters  N values
   box        side L of the square or cubic box
+  shear      Lees-Edwards shear, the tilt xy over L: the images across the y faces are
+             displaced along x by shear * L; |shear| <= 0.5
   mu         friction coefficient (0: frictionless, no springs)
   kn, kt     normal and tangential stiffness
 The values are checked as a state file's are (ValueError naming the bad one).
@@ -542,7 +545,7 @@ The values are checked as a state file's are (ValueError naming the bad one).
 positions, diameters, springs and spring_pairs are numpy views of the state's own memory
 (positions writable, the others read-only); they keep the state alive.)")
       .def(py::init(&state_from_arrays), py::arg("positions"), py::arg("diameters"), py::arg("box"),
-           py::arg("mu") = 0.0, py::arg("kn") = 1.0, py::arg("kt") = 1.0)
+           py::arg("mu") = 0.0, py::arg("kn") = 1.0, py::arg("kt") = 1.0, py::arg("shear") = 0.0)
       .def_static("read", &read_state_file, py::arg("path"), py::arg("dim") = py::none(), py::arg("mu") = py::none(),
                   py::arg("kt_ratio") = py::none(),
                   R"(State.read(path, dim=None, mu=None, kt_ratio=None) -> State
@@ -578,6 +581,9 @@ Write the state atomically, the format by the extension: .json, .data/.lmp (LAMM
                              "Packing fraction: particle volume over box volume.")
       .def_property_readonly("box", [](const State& s) { return visit(s, [](const auto& p) { return p.box.side; }); },
                              "Side L of the periodic box.")
+      .def_property_readonly("shear", [](const State& s) { return visit(s, [](const auto& p) { return p.box.shear; }); },
+                             "Lees-Edwards shear, tilt xy over L: the images across the y faces are displaced "
+                             "along x by shear * L (0: unsheared).")
       .def_property_readonly("mu", [](const State& s) { return visit(s, [](const auto& p) { return p.mu; }); },
                              "Friction coefficient.")
       .def_property_readonly("kn", [](const State& s) { return visit(s, [](const auto& p) { return p.kn; }); },
@@ -586,7 +592,7 @@ Write the state atomically, the format by the extension: .json, .data/.lmp (LAMM
                              "Tangential stiffness k_t.")
       .def_property_readonly(
           "positions", [](py::object self) { return positions_view(self.cast<State&>(), self); },
-          "N x D positions in [0, L): a writable view of the state's memory.")
+          "N x D positions, wrapped into the box: a writable view of the state's memory.")
       .def_property_readonly(
           "diameters", [](py::object self) { return diameters_view(self.cast<State&>(), self); },
           "N diameters: a read-only view.")

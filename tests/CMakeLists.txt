@@ -31,6 +31,7 @@ add_executable(loosepack_tests
   test_internal_order.cpp
   test_moduli.cpp
   test_lees_edwards.cpp
+  test_shear.cpp
 )
 target_link_libraries(loosepack_tests PRIVATE loosepack_core Catch2::Catch2)
 # Catch2's runner: its header-only implementation takes a sanitized -O2 build 90 s to
@@ -58,6 +59,10 @@ set_tests_properties(cli_bench_resume PROPERTIES LABELS fast TIMEOUT 300)
 
 add_test(NAME cli_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input_test.sh $<TARGET_FILE:loosepack>)
 set_tests_properties(cli_bad_input PROPERTIES LABELS fast TIMEOUT 300)
+
+add_test(NAME cli_shear COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_shear_test.sh $<TARGET_FILE:loosepack>
+         ${PROJECT_SOURCE_DIR}/data/scenes)
+set_tests_properties(cli_shear PROPERTIES LABELS fast TIMEOUT 300 COST 50)
 
 add_test(NAME cli_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_test.sh $<TARGET_FILE:loosepack>)
 set_tests_properties(cli_resume PROPERTIES LABELS fast TIMEOUT 300 COST 100)

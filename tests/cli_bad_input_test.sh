@@ -8,6 +8,7 @@
 set -uo pipefail
 bin=$1
 source "$(dirname "$0")/cli_common.sh"
+scenes="$(dirname "$0")/../data/scenes"
 in="$work/in"
 out="$work/out"
 mkdir -p "$in"
@@ -54,6 +55,7 @@ F='"format": "loosepack-state/1"'
 ok2="$F, \"dim\": 2, \"box\": [10, 10], \"mu\": 0"
 two='"diameters": [1, 1], "positions": [[1, 1], [1.9, 1]]'
 printf '{%s, %s}' "$ok2" "$two" >"$in/pair.json"
+printf '{%s, "dim": 2, "box": [10, 10], "mu": 0.5, %s}' "$F" "$two" >"$in/fpair.json"
 : >"$in/empty.json"
 
 # --- command line ---------------------------------------------------------------------
@@ -150,6 +152,21 @@ c analyse-json-nowhere "--json $work/nowhere/a.json"  analyse "$in/pair.json" --
 c analyse-zero-tol     'zero-tol'                     analyse "$in/pair.json" --zero-tol -1
 c analyse-rank-tol-inf "rank-tol.*expected a finite number, got 'inf'" analyse "$in/pair.json" --rank-tol inf
 c analyse-rank-tol-nan "rank-tol.*expected a finite number, got 'nan'" analyse "$in/pair.json" --rank-tol nan
+c analyse-moduli-loose 'no elastic constants: the state is not balanced: max residual [0-9.e+]+ of the mean normal force, above 1e-6' analyse "$scenes/s2d_086.json" --moduli
+c analyse-moduli-mu    'no elastic constants: the state is frictional \(mu = 0.5\)' analyse "$scenes/f2d_mu0.5.json" --moduli
+c shear-step-0         'strain-step must be a finite number > 0, got 0' shear "$in/pair.json" --strain-step 0 --out "$out/run"
+c shear-step-neg       'strain-step must be a finite number > 0, got -0.01' shear "$in/pair.json" --strain-step -0.01 --out "$out/run"
+c shear-step-nan       'strain-step must be a finite number > 0, got nan' shear "$in/pair.json" --strain-step nan --out "$out/run"
+c shear-step-big       'strain-step must be at most 0.5' shear "$in/pair.json" --strain-step 0.7 --out "$out/run"
+c shear-max-0          'max-strain must be a finite number > 0, got 0' shear "$in/pair.json" --max-strain 0 --out "$out/run"
+c shear-max-inf        'max-strain must be a finite number > 0, got inf' shear "$in/pair.json" --max-strain inf --out "$out/run"
+c shear-drop-neg       'event-drop must be a finite number >= 0, got -1' shear "$in/pair.json" --event-drop -1 --out "$out/run"
+c shear-minimiser      'minimiser.*simplex'           shear "$in/pair.json" --minimiser simplex --out "$out/run"
+c shear-frictional     'frictionless states only \(this one has mu = 0.5\)' shear "$in/fpair.json" --out "$out/run"
+c shear-no-out         'shear needs --out'            shear "$in/pair.json"
+c shear-no-state       'shear needs a STATE'          shear --out "$out/run"
+c shear-resume-none    "--resume $out: no checkpoint.json" shear --resume "$out"
+c shear-resume-flag    'do not pass --strain-step'    shear --resume "$out" --strain-step 0.1
 c export-xyz-proc      '--xyz /proc/o.xyz'            export "$in/pair.json" --xyz /proc/o.xyz
 c export-no-xyz        '--xyz'                        export "$in/pair.json"
 c dump-unwritable      '--dump /proc/o.dump'          decompress --dim 2 --n 32 --out "$out/run" --dump /proc/o.dump

@@ -97,9 +97,30 @@ Packing<D> awkward_packing(std::uint64_t seed) {
   return p;
 }
 
+// awkward_packing in a sheared box, positions wrapped into the tilted cell.
+template <int D>
+Packing<D> sheared_packing(std::uint64_t seed, double shear) {
+  Packing<D> p = awkward_packing<D>(seed);
+  p.box.shear = shear;
+  for (auto& x : p.positions) x = p.box.wrap(x);
+  return p;
+}
+
+// A shear near `from` that the tilt shear * side alone does not give back: the tilt
+// divided by the side is another double.
+double shear_lost_in_the_tilt(double side, double from) {
+  for (double s = from; s < 0.5; s = std::nextafter(s + 1e-4, 1.0))
+    if ((s * side) / side != s) return s;
+  for (double s = 0.01; s < from; s = std::nextafter(s + 1e-4, 1.0))
+    if ((s * side) / side != s) return s;
+  FAIL("no shear in (0, 0.5) loses bits in the tilt for L = " << side);
+  return from;
+}
+
 template <int D>
 void check_same_packing(const Packing<D>& q, const Packing<D>& p) {
   CHECK(bits_equal(q.box.side, p.box.side));
+  CHECK(bits_equal(q.box.shear, p.box.shear));
   REQUIRE(q.size() == p.size());
   int mismatches = 0;
   for (std::size_t i = 0; i < p.diameters.size(); ++i) {
@@ -174,6 +195,85 @@ TEMPLATE_TEST_CASE_SIG("a state written as LAMMPS data reads back bit for bit", 
   write_lammps_data(dir.path / "p.data", p);
   CHECK(read_text(dir.path / "p.data") == text);
   check_same_packing(to_packing<D>(read_lammps_data(dir.path / "p.data")), p);
+}
+
+TEST_CASE("an unsheared state is written as LAMMPS data and extended XYZ as before", "[io]") {
+  Packing<2> p;
+  p.box.side = 4.0;
+  p.diameters = {1.0, 1.4};
+  p.positions = {Vec<2>(0.5, 0.5), Vec<2>(3.25, 1.0)};
+  const auto density = [](double d) { return fmt::format("{:.17g}", 6.0 / (std::numbers::pi * d * d * d)); };
+  CHECK(to_lammps_data(p) == "loosepack state, dimension 2\n\n2 atoms\n2 atom types\n\n0 4 xlo xhi\n0 4 ylo yhi\n"
+                             "-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n1 1 1 " + density(1.0) +
+                                 " 0.5 0.5 0\n2 2 1.3999999999999999 " + density(1.4) + " 3.25 1 0\n");
+  CHECK(to_extended_xyz(p) == "2\nLattice=\"4 0 0 0 4 0 0 0 1.3999999999999999\" "
+                              "Properties=species:S:1:pos:R:3:radius:R:1 pbc=\"T T F\"\n"
+                              "B 0.5 0.5 0 0.5\nC 3.25 1 0 0.69999999999999996\n");
+  CHECK(parse_lammps_data(to_lammps_data(p), "p.data").shear == 0.0);
+  CHECK(parse_extended_xyz(to_extended_xyz(p), "p.xyz").shear == 0.0);
+}
+
+TEMPLATE_TEST_CASE_SIG("a sheared state written as LAMMPS data reads back bit for bit", "[io]", ((int D), D), 2, 3) {
+  const double side = awkward_packing<D>(3 + D).box.side;
+  for (const double shear : {0.25, -0.5, 0.5, shear_lost_in_the_tilt(side, 0.1), -shear_lost_in_the_tilt(side, 0.3)}) {
+    const Packing<D> p = sheared_packing<D>(3 + D, shear);
+    const std::string text = to_lammps_data(p);
+    const auto lines = text_lines(text);
+    REQUIRE(lines.size() == 12 + 40);
+    CHECK(lines[0] == fmt::format("loosepack state, dimension {}, shear {:.17g}", D, shear));
+    CHECK(lines[7] == (D == 2 ? std::string("-0.5 0.5 zlo zhi") : fmt::format("0 {:.17g} zlo zhi", side)));
+    CHECK(lines[8] == fmt::format("{:.17g} 0 0 xy xz yz", shear * side));
+    CHECK(lines[10] == "Atoms # sphere");
+
+    const ImportedScene scene = parse_lammps_data(text, "p.data");
+    CHECK(scene.dim == D);
+    CHECK(bits_equal(scene.shear, shear));
+    check_same_packing(to_packing<D>(scene), p);
+
+    // Without loosepack's title the shear comes from the tilt: the shear, or a neighbour
+    // of it whose tilt is the same double, so that the tilt written again is the same. (Its
+    // positions, wrapped with that neighbour, may move by rounding.)
+    const std::string foreign = "LAMMPS data file via write_data" + text.substr(text.find('\n'));
+    const ImportedScene tilted = parse_lammps_data(foreign, "foreign.data");
+    CHECK(tilted.dim == D);
+    CHECK(bits_equal(tilted.shear * side, shear * side));
+    CHECK(std::abs(tilted.shear - shear) <= 0x1p-53);
+    const Packing<D> q = to_packing<D>(tilted);
+    CHECK(text_lines(to_lammps_data(q)).at(8) == lines[8]);
+    double moved = 0.0;
+    for (std::size_t i = 0; i < p.positions.size(); ++i)
+      moved = std::max(moved, q.box.minimum_image(q.positions[i] - p.positions[i]).norm());
+    CHECK(moved <= 1e-14 * side);
+
+    FormatsTempDir dir;
+    write_lammps_data(dir.path / "p.data", p);
+    CHECK(read_text(dir.path / "p.data") == text);
+    check_same_packing(to_packing<D>(read_lammps_data(dir.path / "p.data")), p);
+  }
+}
+
+TEST_CASE("a LAMMPS data file with an xy tilt reads as a sheared box", "[io]") {
+  const std::string text = R"(LAMMPS data file via write_data
+
+2 atoms
+1 atom types
+
+-2 2 xlo xhi
+-2 2 ylo yhi
+-2 2 zlo zhi
+-1 0 0 xy xz yz
+
+Atoms # sphere
+
+1 1 1 1.909859317102744 -1.5 -1.5 -1.5
+2 1 1 1.909859317102744 -2.5 1.5 0
+)";
+  const ImportedScene scene = parse_lammps_data(text, "tilted.data");
+  CHECK(scene.shear == -0.25);
+  const Packing<3> p = to_packing<3>(scene);
+  CHECK(p.box.shear == -0.25);
+  CHECK(p.positions[0] == Vec<3>(0.5, 0.5, 0.5));
+  CHECK(p.positions[1] == Vec<3>(-0.5, 3.5, 2.0));  // inside the cell: x in [-y / 4, 4 - y / 4)
 }
 
 TEST_CASE("a LAMMPS write_data file with other sections, image flags and an offset box reads", "[io]") {
@@ -297,7 +397,23 @@ Velocities
       {"xhi below xlo", swap("0 4 xlo", "4 0 xlo"), {"line 6", "lo < hi"}},
       {"box not square", swap("0 4 ylo", "0 5 ylo"), {"not square", "x extent 4", "y extent 5"}},
       {"box not cubic", swap("0 4 zlo", "0 4.5 zlo"), {"not cubic", "z extent 4.5"}},
-      {"triclinic", swap("0 4 zlo zhi\n", "0 4 zlo zhi\n0.5 0 0 xy xz yz\n"), {"triclinic", "0.5 0 0"}},
+      {"xz tilt", swap("0 4 zlo zhi\n", "0 4 zlo zhi\n0 0.5 0 xy xz yz\n"),
+       {"line 9", "tilts in xz or yz", "xy xz yz = 0 0.5 0", "along x only"}},
+      {"yz tilt with xy", swap("0 4 zlo zhi\n", "0 4 zlo zhi\n1 0 -0.5 xy xz yz\n"), {"line 9", "1 0 -0.5"}},
+      {"xy tilt beyond L / 2", swap("0 4 zlo zhi\n", "0 4 zlo zhi\n2.0000000000000004 0 0 xy xz yz\n"),
+       {"line 9", "tilt factor xy is 2.0000000000000004", "|xy| <= L / 2 = 2"}},
+      {"NaN xy tilt", swap("0 4 zlo zhi\n", "0 4 zlo zhi\n-nan 0 0 xy xz yz\n"),
+       {"line 9", "the tilt factor xy is '-nan'", "finite"}},
+      {"inf xz tilt", swap("0 4 zlo zhi\n", "0 4 zlo zhi\n0 -inf 0 xy xz yz\n"),
+       {"line 9", "the tilt factor xz is '-inf'", "finite"}},
+      {"two tilt lines", swap("0 4 zlo zhi\n", "0 4 zlo zhi\n1 0 0 xy xz yz\n1 0 0 xy xz yz\n"),
+       {"line 10", "a second 'xy xz yz' line"}},
+      {"a title shear beyond 1/2", swap("LAMMPS data file", "loosepack state, dimension 3, shear 0.75"),
+       {"line 1", "the title's shear is '0.75'", "[-0.5, 0.5]"}},
+      {"a NaN title shear", swap("LAMMPS data file", "loosepack state, dimension 3, shear nan"),
+       {"line 1", "the title's shear is 'nan'"}},
+      {"a title shear without the tilt", swap("LAMMPS data file", "loosepack state, dimension 3, shear 0.25"),
+       {"line 1", "title says shear 0.25", "tilt xy = 0"}},
       {"another atom style", swap("Atoms # sphere", "Atoms # atomic"), {"line 10", "atom_style 'atomic'"}},
       {"too few atom lines, then a section", swap("4 1 1 1.9098593171027440 0.5 2.5 0.5\n", ""),
        {"line 16", "'Velocities' begins after 3 of the 4 atoms"}},
@@ -368,6 +484,40 @@ TEMPLATE_TEST_CASE_SIG("a state written as extended XYZ reads back bit for bit",
   FormatsTempDir dir;
   write_xyz(dir.path / "p.xyz", p);
   check_same_packing(to_packing<D>(read_extended_xyz(dir.path / "p.xyz")), p);
+}
+
+TEMPLATE_TEST_CASE_SIG("a sheared state written as extended XYZ reads back bit for bit", "[io]", ((int D), D), 2,
+                       3) {
+  const double side = awkward_packing<D>(11 + D).box.side;
+  for (const double shear : {-0.25, 0.5, shear_lost_in_the_tilt(side, 0.2)}) {
+    const Packing<D> p = sheared_packing<D>(11 + D, shear);
+    const std::string text = to_extended_xyz(p);
+    const std::string line2 = text_lines(text).at(1);
+    const std::string l = fmt::format("{:.17g}", side);
+    CHECK(line2.starts_with(fmt::format("Lattice=\"{0} 0 0 {1:.17g} {0} 0 0 0 ", l, shear * side)));
+    CHECK(line2.ends_with(fmt::format(" shear={:.17g}", shear)));
+    const ImportedScene scene = parse_extended_xyz(text, "p.xyz");
+    CHECK(scene.dim == D);
+    CHECK(bits_equal(scene.shear, shear));
+    check_same_packing(to_packing<D>(scene), p);
+
+    // Without the shear key (as ASE may write it back), from the tilt.
+    const std::string bare = with_replaced(text, fmt::format(" shear={:.17g}", shear), "");
+    const ImportedScene tilted = parse_extended_xyz(bare, "ase.xyz");
+    CHECK(bits_equal(tilted.shear * side, shear * side));
+    CHECK(to_extended_xyz(to_packing<D>(tilted)).starts_with(text.substr(0, text.find(" shear="))));
+
+    FormatsTempDir dir;
+    write_xyz(dir.path / "p.xyz", p);
+    check_same_packing(to_packing<D>(read_extended_xyz(dir.path / "p.xyz")), p);
+  }
+  // A tilt as another program writes it.
+  const std::string ase =
+      "2\nLattice=\"4.0 0.0 0.0 1.0 4.0 0.0 0.0 0.0 4.0\" Properties=species:S:1:pos:R:3:radii:R:1\n"
+      "H 0.5 0.5 0.5 0.5\nH 0.0 3.5 0.5 0.5\n";
+  const Packing<3> q = to_packing<3>(parse_extended_xyz(ase, "ase.xyz"));
+  CHECK(q.box.shear == 0.25);
+  CHECK(q.positions[1] == Vec<3>(4.0, 3.5, 0.5));  // inside the cell: x in [y / 4, 4 + y / 4)
 }
 
 TEST_CASE("extended XYZ as ASE and OVITO write it reads", "[io]") {
@@ -445,6 +595,14 @@ TEST_CASE("malformed extended XYZ files are refused with the file, line and valu
       {"Lattice with NaN", swap("4 0 0 0 4 0 0 0 4", "4 0 0 0 nan 0 0 0 4"), {"Lattice", "entry 5", "'nan'"}},
       {"Lattice not diagonal", swap("4 0 0 0 4 0 0 0 4", "4 0.5 0 0 4 0 0 0 4"),
        {"Lattice=\"4 0.5 0 0 4 0 0 0 4\"", "not diagonal"}},
+      {"Lattice tilted in yz", swap("4 0 0 0 4 0 0 0 4", "4 0 0 0 4 0 0 0.5 4"), {"Lattice=\"4 0 0 0 4 0 0 0.5 4\"", "not diagonal"}},
+      {"Lattice tilted in xz", swap("4 0 0 0 4 0 0 0 4", "4 0 0 1 4 0 0.5 0 4"), {"not diagonal"}},
+      {"Lattice tilted beyond L / 2", swap("4 0 0 0 4 0 0 0 4", "4 0 0 -2.5 4 0 0 0 4"),
+       {"line 2", "the tilt xy) is -2.5", "|xy| <= L / 2 = 2"}},
+      {"shear beyond 1/2", swap("pbc=\"T T T\"", "pbc=\"T T T\" shear=0.6"), {"line 2", "shear='0.6'", "[-0.5, 0.5]"}},
+      {"shear NaN", swap("pbc=\"T T T\"", "pbc=\"T T T\" shear=nan"), {"line 2", "shear='nan' is not a finite number"}},
+      {"shear without the tilt", swap("pbc=\"T T T\"", "pbc=\"T T T\" shear=0.25"),
+       {"line 2", "shear=0.25 disagrees with Lattice=\"4 0 0 0 4 0 0 0 4\"", "shear of 0"}},
       {"Lattice not square", swap("4 0 0 0 4 0 0 0 4", "4 0 0 0 5 0 0 0 4"), {"Lattice=\"4 0 0 0 5 0 0 0 4\"", "not square"}},
       {"Lattice not cubic", swap("4 0 0 0 4 0 0 0 4", "4 0 0 0 4 0 0 0 4.5"), {"Lattice=\"4 0 0 0 4 0 0 0 4.5\"", "not cubic"}},
       {"Lattice negative", swap("4 0 0 0 4 0 0 0 4", "-4 0 0 0 -4 0 0 0 -4"), {"Lattice", "<= 0"}},
@@ -575,6 +733,42 @@ TEMPLATE_TEST_CASE_SIG("a dump frame holds the positions, radii and contact forc
     p.springs.push_back(SpringRecord<D>{contacts[c].i, contacts[c].j, xi});
   }
   check_dump_frame<D, SpringTangential>(p, 18);
+}
+
+TEMPLATE_TEST_CASE_SIG("a dump frame of a sheared box has LAMMPS's triclinic bounds", "[io]", ((int D), D), 2, 3) {
+  for (const double shear : {0.25, -0.5}) {
+    std::vector<double> diameters(24, 1.0);
+    for (std::size_t k = 1; k < diameters.size(); k += 2) diameters[k] = 1.4;
+    Packing<D> p = random_packing<D>(diameters, 0.7, 5);
+    p.box.shear = shear;
+    p.positions[3][1] += 2.0 * p.box.side;  // unwrapped: written wrapped into the tilted cell
+    const double side = p.box.side, xy = shear * side;
+    const std::string frame = lammps_dump_frame(p, 4);
+    const auto lines = text_lines(frame);
+    REQUIRE(lines.size() == 9 + static_cast<std::size_t>(p.size()));
+    CHECK(lines[4] == "ITEM: BOX BOUNDS xy xz yz pp pp pp");
+    // xlo_bound = xlo + min(0, xy), xhi_bound = xhi + max(0, xy); the tilts last.
+    CHECK(lines[5] == fmt::format("{:.17g} {:.17g} {:.17g}", std::min(0.0, xy), side + std::max(0.0, xy), xy));
+    CHECK(lines[6] == fmt::format("0 {:.17g} 0", side));
+    CHECK(lines[7] == (D == 2 ? std::string("-0.5 0.5 0") : fmt::format("0 {:.17g} 0", side)));
+    CHECK(lines[8] == "ITEM: ATOMS id type x y z radius fx fy fz");
+    int mismatches = 0;
+    for (int i = 0; i < p.size(); ++i) {
+      const auto w = words_of(lines[static_cast<std::size_t>(9 + i)]);
+      REQUIRE(w.size() == 9);
+      const Vec<D> x = p.box.wrap(p.positions[static_cast<std::size_t>(i)]);
+      for (int a = 0; a < D; ++a)
+        if (!bits_equal(std::stod(w[static_cast<std::size_t>(2 + a)]), x[a])) ++mismatches;
+      // Inside the tilted cell: 0 <= y < L and 0 <= x - shear y < L.
+      if (!(x[1] >= 0.0 && x[1] < side && x[0] - shear * x[1] >= 0.0 && x[0] - shear * x[1] < side)) ++mismatches;
+    }
+    CHECK(mismatches == 0);
+
+    FormatsTempDir dir;
+    append_lammps_dump_frame(dir.path / "s.dump", p, 4);
+    append_lammps_dump_frame(dir.path / "s.dump", p, 5);
+    CHECK(scan_lammps_dump(dir.path / "s.dump", p.size()).steps == std::vector<long>{4, 5});
+  }
 }
 
 TEST_CASE("dump frames append, and a scan counts the complete ones", "[io]") {

@@ -78,9 +78,10 @@ std::vector<std::pair<int, int>> overlapping_pairs(const Packing<D>& p) {
   return pairs;
 }
 
-// A frictional packing with awkward doubles and springs on a few of its contacts.
+// A frictional packing with awkward doubles and springs on a few of its contacts; with a
+// shear, its box is sheared and the positions wrapped into it.
 template <int D>
-std::pair<Packing<D>, std::vector<ContactReport<D>>> frictional_scene(std::uint64_t seed) {
+std::pair<Packing<D>, std::vector<ContactReport<D>>> frictional_scene(std::uint64_t seed, double shear = 0.0) {
   auto p = random_packing<D>(default_diameters<D>(64), 0.9, seed);
   p.mu = 0.3;
   p.kn = 1.0;
@@ -89,6 +90,10 @@ std::pair<Packing<D>, std::vector<ContactReport<D>>> frictional_scene(std::uint6
   p.positions[0][0] = std::nextafter(p.box.side, 0.0);  // largest value below L
   p.positions[1][D - 1] = 0.0;
   p.positions[2][0] = 0.1 + 0.2;
+  if (shear != 0.0) {
+    p.box.shear = shear;
+    for (auto& x : p.positions) x = p.box.wrap(x);
+  }
   std::mt19937_64 engine(seed);
   std::normal_distribution<double> gauss;
   std::vector<ContactReport<D>> contacts;
@@ -202,6 +207,102 @@ TEMPLATE_TEST_CASE_SIG("a written state reads back bit-identical", "[io]", ((int
   write_state(again, q, pressure, contacts);
   CHECK(slurp(again) == slurp(file));
   CHECK(read_state<D>(file).size() == p.size());
+}
+
+TEMPLATE_TEST_CASE_SIG("a sheared state reads back bit-identical, its shear after the box", "[io]", ((int D), D),
+                       2, 3) {
+  TempDir dir;
+  for (const double shear : {0.1 + 0.2, -0.5, 0.5, -0x1p-60}) {
+    const auto [p, contacts] = frictional_scene<D>(17 + D, shear);
+    const fs::path file = dir.path / "sheared.json";
+    write_state(file, p, 0.25, contacts);
+    const std::string text = slurp(file);
+    const auto lines = split_lines(text);
+    REQUIRE(lines.size() > 5);
+    CHECK(lines[3].starts_with(R"("box": [)"));
+    CHECK(lines[4] == "\"shear\": " + json(shear).dump() + ",");
+    CHECK(lines[5].starts_with(R"("mu": )"));
+
+    const Packing<D> q = read_state<D>(file);
+    CHECK(same_bits(q.box.shear, shear));
+    CHECK(same_bits(q.box.side, p.box.side));
+    REQUIRE(q.size() == p.size());
+    int mismatches = 0;
+    for (std::size_t i = 0; i < p.positions.size(); ++i)
+      if (!same_bits<D>(q.positions[i], p.positions[i])) ++mismatches;
+    CHECK(mismatches == 0);
+    REQUIRE(q.springs.size() == p.springs.size());
+    write_state(dir.path / "again.json", q, 0.25, contacts);
+    CHECK(slurp(dir.path / "again.json") == text);
+  }
+}
+
+TEST_CASE("an unsheared state is written as before, without a shear key", "[io]") {
+  Packing<2> p;
+  p.box.side = 4.0;
+  p.diameters = {1.0, 1.4};
+  p.positions = {Vec<2>(0.5, 0.5), Vec<2>(3.25, 1.0)};
+  p.mu = 0.0;
+  const std::string phi = json(packing_fraction(p)).dump();
+  CHECK(format_state(state_to_json<2>(p, 0.0, {})) ==
+        "{\n\"format\": \"loosepack-state/1\",\n\"dim\": 2,\n\"box\": [4.0,4.0],\n\"mu\": 0.0,\n"
+        "\"kn\": 1.0,\n\"kt\": 1.0,\n\"phi\": " + phi + ",\n\"pressure\": 0.0,\n\"diameters\": [1.0,1.4],\n"
+        "\"positions\": [\n  [0.5,0.5],\n  [3.25,1.0]\n],\n\"contacts\": []\n}\n");
+  // A state file without the key reads as unsheared; an explicit 0 is the same.
+  json s = base_state();
+  CHECK(state_from_json<3>(s).box.shear == 0.0);
+  s["shear"] = 0;
+  CHECK(state_from_json<3>(s).box.shear == 0.0);
+  CHECK_FALSE(state_to_json<3>(state_from_json<3>(s), 0.0, {}).contains("shear"));
+}
+
+TEST_CASE("a sheared box moves the x images of the y faces on reading", "[io]") {
+  // Particle 3 sits across the top face from particle 0: touching through the image moved
+  // by shear L = 1 along x, not through the unsheared one.
+  json s = base_state();
+  s["shear"] = 0.25;
+  s["positions"][3] = {1.5, 3.9, 0.5};
+  s["contacts"].push_back({{"i", 0}, {"j", 3}});
+  const Packing<3> p = state_from_json<3>(s);
+  CHECK(p.box.shear == 0.25);
+  REQUIRE(p.springs.size() == 2);
+  CHECK(p.springs[1].j == 3);
+  // Positions are wrapped into the tilted cell: x into [shear y, shear y + L).
+  s["positions"][2] = {0.25, 4.5, 3.0};  // y = 4.5 folds to 0.5, moving x by -1 to -0.75
+  CHECK(state_from_json<3>(s).positions[2] == Vec<3>(3.25, 0.5, 3.0));
+  s["shear"] = 0.0;
+  CHECK_THAT(input_error<3>(s), Contains("contacts[1]") && Contains("do not overlap"));
+}
+
+TEST_CASE("bad shears are refused with the key and the value named", "[io]") {
+  const char* expected = "expected a finite number in [-0.5, 0.5]";
+  json s = base_state();
+  s["shear"] = 0.6;
+  CHECK_THAT(input_error<3>(s), Contains("shear is 0.6") && Contains(expected));
+  s["shear"] = -0.5000000000000001;
+  CHECK_THAT(input_error<3>(s), Contains("shear is -0.5000000000000001") && Contains(expected));
+  s["shear"] = std::nan("");
+  CHECK_THAT(input_error<3>(s), Contains("shear is nan") && Contains(expected));
+  s["shear"] = INFINITY;
+  CHECK_THAT(input_error<3>(s), Contains("shear is inf"));
+  s["shear"] = "0.1";
+  CHECK_THAT(input_error<3>(s), Contains("shear is \"0.1\" (a string)") && Contains(expected));
+  s["shear"] = nullptr;
+  CHECK_THAT(input_error<3>(s), Contains("shear is null"));
+  // In a file, an overflowing literal is inf.
+  TempDir dir;
+  json t = base_state();
+  std::string text = format_state(t);
+  text.insert(text.find("\"mu\""), "\"shear\": 1e999,\n");
+  spit(dir.path / "big.json", text);
+  CHECK_THROWS_WITH(read_state<3>(dir.path / "big.json"), Contains("big.json"));
+
+  // The writer refuses a shear it could not read back.
+  Packing<3> p = state_from_json<3>(base_state());
+  p.box.shear = 0.75;
+  CHECK_THROWS_AS(state_to_json<3>(p, 0.0, {}), RunError);
+  p.box.shear = std::nan("");
+  CHECK_THROWS_WITH(state_to_json<3>(p, 0.0, {}), Contains("shear"));
 }
 
 TEST_CASE("written states are one position per line, in the documented field order", "[io]") {
@@ -551,6 +652,19 @@ TEMPLATE_TEST_CASE_SIG("extended XYZ has the lattice, species, positions and rad
   TempDir dir;
   write_xyz(dir.path / "p.xyz", p);
   CHECK(slurp(dir.path / "p.xyz") == text);
+}
+
+TEST_CASE("extended XYZ of a sheared box tilts the second lattice vector", "[io]") {
+  auto p = random_packing<3>(default_diameters<3>(6), 0.4, 11);
+  p.box.shear = -0.25;
+  const auto lines = split_lines(to_extended_xyz(p));
+  REQUIRE(lines.size() == 8);
+  char side[64], tilt[64];
+  std::snprintf(side, sizeof side, "%.17g", p.box.side);
+  std::snprintf(tilt, sizeof tilt, "%.17g", -0.25 * p.box.side);
+  const std::string s = side;
+  CHECK(lines[1] == "Lattice=\"" + s + " 0 0 " + tilt + " " + s + " 0 0 0 " + s +
+                        "\" Properties=species:S:1:pos:R:3:radius:R:1 pbc=\"T T T\" shear=-0.25");
 }
 
 TEST_CASE("XYZ species names are distinct element symbols", "[io]") {

@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "validators.hpp"
+#include "loosepack/core/errors.hpp"
 #include "loosepack/core/memory_limit.hpp"
 #include "loosepack/io/atomic_file.hpp"
 #include "loosepack/io/state_json.hpp"
@@ -21,8 +22,18 @@ struct AnalyseArgs {
   std::string input;
   std::string json;
   rigidity::RigidityOptions options;
+  bool moduli = false;
   bool quiet = false;
 };
+
+// Why a state has no elastic constants (analyse_rigidity leaves them empty), for --moduli.
+std::string why_no_moduli(const rigidity::RigidityReport& r) {
+  if (r.frictional) return fmt::format("the state is frictional (mu = {}); the moduli are computed for mu = 0", r.mu);
+  if (r.max_residual > 1e-6)
+    return fmt::format("the state is not balanced: max residual {:.3g} of the mean normal force, above 1e-6", r.max_residual);
+  return fmt::format("the state is not jammed: {} floppy modes, {} zero and {} negative Hessian modes",
+                     r.floppy_modes, r.hessian_zero_modes, r.hessian_negative_modes);
+}
 
 template <int D>
 int run(const AnalyseArgs& a, const nlohmann::json& state) {
@@ -32,6 +43,8 @@ int run(const AnalyseArgs& a, const nlohmann::json& state) {
                  fmt::format("analyse of {} ({} particles)", a.input, p.size()),
                  "the sparse QR and LDL^T factors grow as N^(4/3) in 3D, N log N in 2D");
   const rigidity::RigidityReport report = rigidity::analyse_rigidity(p, a.options);
+  if (a.moduli && !report.bulk_modulus)
+    throw InputError(fmt::format("{} has no elastic constants: {}", a.input, why_no_moduli(report)));
   if (!a.json.empty()) {
     nlohmann::json out = rigidity::to_json(report);
     out["state"] = a.input;
@@ -57,6 +70,8 @@ Command add_analyse(CLI::App& app) {
                   "Hessian eigenvalues below this times max(k_n, k_t) count as zero")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  sub->add_flag("--moduli", args->moduli,
+                "Require the elastic constants: refuse (exit 2) a state without them, saying why");
   sub->add_flag("--quiet", args->quiet, "Print nothing on success");
   auto run_it = [args]() -> int {
     if (!args->json.empty()) ensure_writable_file(args->json, "--json");

@@ -5,6 +5,8 @@
 #include <climits>
 #include <cmath>
 #include <numbers>
+#include <optional>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -45,14 +47,22 @@ std::string to_lammps_data(const Packing<D>& p) {
   const DiameterKinds kinds = diameter_kinds(p.diameters);
   const double side = p.box.side;
 
+  if (!(std::abs(p.box.shear) <= 0.5))
+    throw RunError(fmt::format("cannot write LAMMPS data: box shear is {}, outside [-0.5, 0.5]", p.box.shear));
+
   fmt::memory_buffer out;
-  fmt::format_to(std::back_inserter(out), "loosepack state, dimension {}\n\n{} atoms\n{} atom types\n\n", D,
-                 n, kinds.sizes.size());
+  // A sheared box states its shear in the title as well: the tilt xy = shear L alone does not
+  // always give the shear back to the bit.
+  fmt::format_to(std::back_inserter(out), "loosepack state, dimension {}", D);
+  if (p.box.sheared()) fmt::format_to(std::back_inserter(out), ", shear {:.17g}", p.box.shear);
+  fmt::format_to(std::back_inserter(out), "\n\n{} atoms\n{} atom types\n\n", n, kinds.sizes.size());
   fmt::format_to(std::back_inserter(out), "0 {0:.17g} xlo xhi\n0 {0:.17g} ylo yhi\n", side);
   if constexpr (D == 3)
     fmt::format_to(std::back_inserter(out), "0 {:.17g} zlo zhi\n", side);
   else
     fmt::format_to(std::back_inserter(out), "-0.5 0.5 zlo zhi\n");
+  // LAMMPS's triclinic box: the second edge vector is (xy, L, 0).
+  if (p.box.sheared()) fmt::format_to(std::back_inserter(out), "{:.17g} 0 0 xy xz yz\n", p.box.shear * side);
   fmt::format_to(std::back_inserter(out), "\nAtoms # sphere\n\n");
   for (int i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
@@ -156,6 +166,19 @@ std::optional<int> data_stated_dimension(std::string_view title) {
   return std::nullopt;
 }
 
+// The shear in loosepack's title line, `loosepack state, dimension D, shear S`, as written.
+std::optional<std::string_view> data_stated_shear(std::string_view title) {
+  const auto words = text::fields(title);
+  if (words.empty() || text::lowercase(words[0]) != "loosepack") return std::nullopt;
+  for (std::size_t k = 0; k + 1 < words.size(); ++k)
+    if (text::lowercase(words[k]) == "shear") {
+      std::string_view w = words[k + 1];
+      if (w.ends_with(',')) w.remove_suffix(1);
+      return w;
+    }
+  return std::nullopt;
+}
+
 struct DataBounds {
   double lo = 0.0;
   double hi = 0.0;
@@ -175,6 +198,8 @@ ImportedScene parse_lammps_data(std::string_view text, const std::string& source
   long long atoms = -1, types = -1;
   std::size_t atoms_line = 0, types_line = 0;
   std::array<DataBounds, 3> bounds;
+  double xy = 0.0;  // the tilt factor
+  std::size_t tilt_line = 0;
   constexpr std::array<const char*, 3> axis_names = {"x", "y", "z"};
   std::size_t k = 1;
   for (; k < lines.size(); ++k) {
@@ -204,11 +229,15 @@ ImportedScene parse_lammps_data(std::string_view text, const std::string& source
       if (!(b.hi > b.lo)) r.fail(line, fmt::format("{} is {} {}, expected lo < hi", name, f[0], f[1]));
       b.line = line;
     } else if (f.size() == 6 && f[3] == "xy" && f[4] == "xz" && f[5] == "yz") {
-      for (int t = 0; t < 3; ++t)
-        if (r.finite(f[static_cast<std::size_t>(t)], line, "a tilt factor", false) != 0.0)
-          r.fail(line, fmt::format("the box is triclinic (xy xz yz = {} {} {}): loosepack needs a "
-                                   "square or cubic box",
-                                   f[0], f[1], f[2]));
+      if (tilt_line) r.fail(line, fmt::format("a second 'xy xz yz' line (the first on line {})", tilt_line));
+      xy = r.finite(f[0], line, "the tilt factor xy", false);
+      const double xz = r.finite(f[1], line, "the tilt factor xz", false);
+      const double yz = r.finite(f[2], line, "the tilt factor yz", false);
+      if (xz != 0.0 || yz != 0.0)
+        r.fail(line, fmt::format("the box tilts in xz or yz (xy xz yz = {} {} {}): loosepack's box is "
+                                 "square or cubic, sheared along x only (xy)",
+                                 f[0], f[1], f[2]));
+      tilt_line = line;
     }
     // Other header keywords (bonds, ellipsoids, extra ... per atom) do not concern spheres.
   }
@@ -322,6 +351,21 @@ ImportedScene parse_lammps_data(std::string_view text, const std::string& source
   if (scene.dim == 3 && !same_data_extent(lz, lx))
     r.fail(bounds[2].line, fmt::format("the box is not cubic ({}): a 3D state needs a cubic box", extents()));
   scene.side = lx;
+  if (tilt_line && !(std::abs(xy) <= 0.5 * lx))
+    r.fail(tilt_line, fmt::format("the tilt factor xy is {}, expected |xy| <= L / 2 = {} (a shear of at most "
+                                  "1/2)",
+                                  xy, 0.5 * lx));
+  scene.shear = tilt_line ? shear_of_tilt(xy, lx) : 0.0;
+  if (const auto stated_shear = data_stated_shear(lines[0])) {
+    const auto s = text::number(*stated_shear);
+    if (!s || !std::isfinite(*s) || !(std::abs(*s) <= 0.5))
+      r.fail(1, fmt::format("the title's shear is {}, expected a finite number in [-0.5, 0.5]",
+                            quote(*stated_shear)));
+    if (std::abs(*s * lx - xy) > data_extent_tolerance * lx)
+      r.fail(1, fmt::format("the title says shear {}, but the box has the tilt xy = {} (shear {})", *stated_shear,
+                            xy, xy / lx));
+    scene.shear = *s;
+  }
   scene.diameters = std::move(diameters);
   scene.positions.resize(n);
   for (std::size_t i = 0; i < n; ++i) {

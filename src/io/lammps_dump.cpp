@@ -48,12 +48,25 @@ std::string lammps_dump_frame(const Packing<D>& p, long step) {
 
   fmt::memory_buffer out;
   const auto to = std::back_inserter(out);
-  fmt::format_to(to, "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS pp pp pp\n", step, n);
-  fmt::format_to(to, "0 {0:.17g}\n0 {0:.17g}\n", p.box.side);
-  if constexpr (D == 3)
-    fmt::format_to(to, "0 {:.17g}\n", p.box.side);
-  else
-    fmt::format_to(to, "-0.5 0.5\n");
+  fmt::format_to(to, "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\n", step, n);
+  if (!p.box.sheared()) {
+    fmt::format_to(to, "ITEM: BOX BOUNDS pp pp pp\n0 {0:.17g}\n0 {0:.17g}\n", p.box.side);
+    if constexpr (D == 3)
+      fmt::format_to(to, "0 {:.17g}\n", p.box.side);
+    else
+      fmt::format_to(to, "-0.5 0.5\n");
+  } else {
+    // LAMMPS's triclinic dump (Howto_triclinic): the x bounds enclose the tilted cell,
+    // xlo_bound = xlo + min(0, xy), xhi_bound = xhi + max(0, xy), and each line ends with a
+    // tilt factor (xy, xz = 0, yz = 0); LAMMPS writes the same three lines in 2D.
+    const double side = p.box.side, xy = p.box.shear * side;
+    fmt::format_to(to, "ITEM: BOX BOUNDS xy xz yz pp pp pp\n{:.17g} {:.17g} {:.17g}\n0 {:.17g} 0\n",
+                   std::min(0.0, xy), side + std::max(0.0, xy), xy, side);
+    if constexpr (D == 3)
+      fmt::format_to(to, "0 {:.17g} 0\n", side);
+    else
+      fmt::format_to(to, "-0.5 0.5 0\n");
+  }
   fmt::format_to(to, "{}\n", dump_atoms_header);
   for (int i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);

@@ -145,9 +145,9 @@ void write_file_atomically(const fs::path& target, std::string_view content) {
 
 namespace {
 
-constexpr std::array<const char*, 11> top_level_fields = {
-    "format", "dim", "box", "mu", "kn", "kt", "phi", "pressure", "diameters", "positions",
-    "contacts"};
+constexpr std::array<const char*, 12> top_level_fields = {
+    "format", "dim", "box", "shear", "mu", "kn", "kt", "phi", "pressure", "diameters",
+    "positions", "contacts"};
 constexpr std::array<const char*, 6> contact_fields = {"i", "j", "spring", "fn", "ft",
                                                        "sliding"};
 
@@ -226,6 +226,8 @@ json state_to_json(const Packing<D>& p, double pressure,
                                p.positions.size(), p.diameters.size()));
   if (!(p.box.side > 0.0) || !std::isfinite(p.box.side))
     throw RunError(fmt::format("cannot write state: box side is {}", p.box.side));
+  if (!(std::abs(p.box.shear) <= 0.5))
+    throw RunError(fmt::format("cannot write state: box shear is {}, outside [-0.5, 0.5]", p.box.shear));
   require_finite_for_output(p.mu, "mu");
   require_finite_for_output(p.kn, "kn");
   require_finite_for_output(p.kt, "kt");
@@ -238,6 +240,8 @@ json state_to_json(const Packing<D>& p, double pressure,
   state["dim"] = D;
   state["box"] = json::array();
   for (int k = 0; k < D; ++k) state["box"].push_back(p.box.side);
+  // Only a sheared box has the key, so that an unsheared state's file keeps its bytes.
+  if (p.box.sheared()) state["shear"] = p.box.shear;
   state["mu"] = p.mu;
   state["kn"] = p.kn;
   state["kt"] = p.kt;
@@ -526,6 +530,13 @@ Packing<D> parse_state(const json& state, const Checker& c) {
     else if (side != p.box.side)
       c.fail(fmt::format("box is {}, expected {} equal sides: the box must be {}", dump(box), D,
                          D == 2 ? "square" : "cubic"));
+  }
+  // Lees-Edwards: the images across the y faces are displaced along x by shear * L.
+  if (const auto it = state.find("shear"); it != state.end()) {
+    const char* expected = "a finite number in [-0.5, 0.5] (the tilt xy over L)";
+    if (!it->is_number()) c.bad(*it, "shear", expected);
+    p.box.shear = it->get<double>();
+    if (!(std::abs(p.box.shear) <= 0.5)) c.bad(*it, "shear", expected);  // NaN and inf too
   }
 
   p.mu = c.number(c.required(state, "mu"), "mu", Range::NonNegative);

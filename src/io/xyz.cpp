@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <string_view>
 #include <vector>
 
 #include <fmt/format.h>
 
+#include "loosepack/core/errors.hpp"
 #include "loosepack/io/atomic_file.hpp"
 #include "diameter_kinds.hpp"
 
@@ -46,16 +48,23 @@ std::string xyz_species_name(int index) {
 
 template <int D>
 std::string to_extended_xyz(const Packing<D>& p) {
+  if (!(std::abs(p.box.shear) <= 0.5))
+    throw RunError(fmt::format("cannot write extended XYZ: box shear is {}, outside [-0.5, 0.5]", p.box.shear));
   const DiameterKinds kinds = diameter_kinds(p.diameters);
   const double side = p.box.side;
   // A 2D scene is a layer one particle thick, periodic in x and y only.
   const double lz = D == 3 ? side : (kinds.sizes.empty() ? 1.0 : kinds.sizes.back());
 
   std::string out = fmt::format("{}\n", p.size());
+  // The lattice vectors are the rows; a sheared box tilts the second, (shear L, L, 0), and
+  // states its shear as well (the tilt alone does not always give it back to the bit).
+  const std::string tilt = p.box.sheared() ? fmt::format("{:.17g}", p.box.shear * side) : "0";
   out += fmt::format(
-      "Lattice=\"{0:.17g} 0 0 0 {0:.17g} 0 0 0 {1:.17g}\" "
-      "Properties=species:S:1:pos:R:3:radius:R:1 pbc=\"{2}\"\n",
-      side, lz, D == 3 ? "T T T" : "T T F");
+      "Lattice=\"{0:.17g} 0 0 {1} {0:.17g} 0 0 0 {2:.17g}\" "
+      "Properties=species:S:1:pos:R:3:radius:R:1 pbc=\"{3}\"",
+      side, tilt, lz, D == 3 ? "T T T" : "T T F");
+  if (p.box.sheared()) out += fmt::format(" shear={:.17g}", p.box.shear);
+  out += "\n";
   for (int i = 0; i < p.size(); ++i) {
     const double d = p.diameters[static_cast<std::size_t>(i)];
     const Vec<D> x = p.box.wrap(p.positions[static_cast<std::size_t>(i)]);

@@ -193,12 +193,28 @@ ImportedScene parse_extended_xyz(std::string_view text, const std::string& sourc
                           why));
   };
   if (!(side > 0.0)) refuse_lattice("has a first entry <= 0");
+  // The rows are the lattice vectors; the second may lean along x: a Lees-Edwards shear.
   for (int row = 0; row < 3; ++row)
     for (int col = 0; col < 3; ++col)
-      if (row != col &&
+      if (row != col && !(row == 1 && col == 0) &&
           std::abs(lattice[static_cast<std::size_t>(3 * row + col)]) > xyz_extent_tolerance * side)
-        refuse_lattice("is not diagonal");
+        refuse_lattice("is not diagonal but for the tilt of the second vector along x (entry 4)");
   if (!same_xyz_extent(lattice[4], side)) refuse_lattice("is not square");
+  const double xy = lattice[3];
+  if (!(std::abs(xy) <= 0.5 * side))
+    r.fail(2, fmt::format("Lattice=\"{}\": the second vector's x component (the tilt xy) is {}, expected "
+                          "|xy| <= L / 2 = {} (a shear of at most 1/2)",
+                          lattice_text, xy, 0.5 * side));
+  double shear = shear_of_tilt(xy, side);
+  if (const auto it = pairs.find("shear"); it != pairs.end()) {
+    const auto s = text::number(it->second.text);
+    if (!s || !std::isfinite(*s) || !(std::abs(*s) <= 0.5))
+      r.fail(2, fmt::format("shear={} is not a finite number in [-0.5, 0.5]", quote(it->second.text)));
+    if (std::abs(*s * side - xy) > xyz_extent_tolerance * side)
+      r.fail(2, fmt::format("shear={} disagrees with Lattice=\"{}\", whose tilt xy = {} is a shear of {}",
+                            it->second.text, lattice_text, xy, xy / side));
+    shear = *s;
+  }
   std::array<bool, 3> pbc = {true, true, true};
   bool pbc_given = false;
   if (const auto it = pairs.find("pbc"); it != pairs.end()) {
@@ -328,6 +344,7 @@ ImportedScene parse_extended_xyz(std::string_view text, const std::string& sourc
                                   scene.positions[i][2] + origin[2]));
   }
   scene.side = side;
+  scene.shear = shear;
   return scene;
 }
 

@@ -8,20 +8,9 @@
 #include "loosepack/core/errors.hpp"
 #include "loosepack/io/packing_output.hpp"
 #include "loosepack/io/state_json.hpp"
+#include "loosepack/protocol/json_checked.hpp"
 
 namespace loosepack {
-
-namespace minimise {
-NLOHMANN_JSON_SERIALIZE_ENUM(Method, {{Method::Fire, "fire"}, {Method::Cg, "cg"}, {Method::Lbfgs, "lbfgs"},
-                                     {Method::Fire2006, "fire2006"}, {Method::Newton, "newton"},
-                                     {Method::Damped, "damped"}, {Method::LbfgsLean, "lbfgs-lean"}})
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Options, tol, abs_tol, max_force_evals, stall_window, max_step,
-                                   fire_dt0, fire_dt_max_factor, fire_dt_min_factor, fire_n_delay,
-                                   fire_f_inc, fire_f_dec, fire_alpha0, fire_f_alpha,
-                                   fire_n_negative_max, fire_initial_delay, cg_restart, cg_armijo,
-                                   cg_curvature, cg_max_line_evals, lbfgs_memory,
-                                   lbfgs_max_restarts, lbfgs_curvature)
-}  // namespace minimise
 
 namespace md {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Options, time_step, restitution, tangential_damping_ratio, drag,
@@ -32,57 +21,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DecompressionConfig, dim, n, mu, seed, phi_in
                                    prep_relaxation, md, prep_range, prep_step, prep_max_evals, commit_interval, history, friction_solver,
                                    resolution, first_step, max_step, step_fraction, unjammed_energy,
                                    fit_pressure_max, max_trials, minimiser)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PackingMeasures, phi, pressure, energy_per_particle, z, contacts,
-                                   backbone_contacts, rattlers, sliding_fraction, mean_zeta,
-                                   sliding_contacts, max_force,
-                                   max_residual)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TraceRow, step, measures, iterations, force_evals, seconds)
 
-namespace {
-
 using nlohmann::json;
-
-std::string brief(const json& v) {
-  std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
-  return s.size() <= 60 ? s : s.substr(0, 56) + "...";
-}
-
-// nlohmann casts a number to an integer field, which is undefined for a float beyond the
-// integer's range: every value is first checked against the type the writer gives it.
-void check_types(const json& value, const json& written, const std::string& name) {
-  if (written.is_object()) {
-    if (!value.is_object()) throw InputError(fmt::format("{} is {}, expected an object", name, brief(value)));
-    for (const auto& [key, w] : written.items())
-      if (const auto it = value.find(key); it != value.end()) check_types(*it, w, name + "." + key);
-  } else if (written.is_number_integer() && !value.is_number_integer()) {
-    throw InputError(fmt::format("{} is {}, expected an integer", name, brief(value)));
-  }
-}
-
-// What was read must write back as it was: integers beyond the field's range and unknown
-// names (nlohmann reads any unknown method as fire) do not.
-void check_read_back(const json& value, const json& written, const std::string& name) {
-  if (written.is_object()) {
-    for (const auto& [key, w] : written.items())
-      if (const auto it = value.find(key); it != value.end()) check_read_back(*it, w, name + "." + key);
-  } else if (value != written) {
-    throw InputError(fmt::format("{} is {}, which is out of range or unknown", name, brief(value)));
-  }
-}
-
-template <class T>
-T read_checked(const json& j, const json& written, const std::string& name) {
-  check_types(j, written, name);
-  T out = j.get<T>();
-  check_read_back(j, json(out), name);
-  return out;
-}
-
-void require(bool ok, const std::string& source, const std::string& message) {
-  if (!ok) throw InputError(fmt::format("{}: {}", source, message));
-}
-
-}  // namespace
 
 nlohmann::json config_to_json(const DecompressionConfig& config) { return config; }
 
@@ -126,7 +67,7 @@ DecompressionConfig config_from_json(const nlohmann::json& j, const std::string&
     with["friction_method"] = j["method"];
     return config_from_json(with, source);
   }
-  const auto config = read_checked<DecompressionConfig>(j, DecompressionConfig{}, name);
+  const auto config = json_checked::read_checked<DecompressionConfig>(j, DecompressionConfig{}, name);
   std::string why;
   if (!config.is_valid(&why)) throw InputError(fmt::format("{}: {}", name, why));
   return config;
@@ -161,29 +102,29 @@ DecompressionProgress<D> progress_from_checkpoint(const nlohmann::json& checkpoi
     const auto& p = checkpoint.at("progress");
     DecompressionProgress<D> progress;
     const auto& trace = p.at("trace");
-    require(trace.is_array() && !trace.empty(), source,
-            fmt::format("progress.trace is {}, expected a non-empty array", brief(trace)));
+    json_checked::require(trace.is_array() && !trace.empty(), source,
+            fmt::format("progress.trace is {}, expected a non-empty array", json_checked::brief(trace)));
     for (std::size_t k = 0; k < trace.size(); ++k) {
       const std::string name = fmt::format("{}: progress.trace[{}]", source, k);
-      const auto row = read_checked<TraceRow>(trace[k], TraceRow{}, name);
+      const auto row = json_checked::read_checked<TraceRow>(trace[k], TraceRow{}, name);
       const auto& m = row.measures;
-      require(m.phi > 0.0 && m.phi < 1.0 && std::isfinite(m.pressure) && std::isfinite(m.z), source,
+      json_checked::require(m.phi > 0.0 && m.phi < 1.0 && std::isfinite(m.pressure) && std::isfinite(m.z), source,
               fmt::format("progress.trace[{}] has phi {}, pressure {}, z {}", k, m.phi, m.pressure, m.z));
       progress.trace.push_back(row);
     }
     const auto number = [&](const char* key, double lo) {
-      const double x = read_checked<double>(p.at(key), 0.0, fmt::format("{}: progress.{}", source, key));
-      require(std::isfinite(x) && x >= lo, source,
+      const double x = json_checked::read_checked<double>(p.at(key), 0.0, fmt::format("{}: progress.{}", source, key));
+      json_checked::require(std::isfinite(x) && x >= lo, source,
               fmt::format("progress.{} is {}, expected a finite number >= {}", key, x, lo));
       return x;
     };
     const auto count = [&](const char* key, long hi) {
-      const auto n = read_checked<long>(p.at(key), 0L, fmt::format("{}: progress.{}", source, key));
-      require(n >= 0 && n <= hi, source, fmt::format("progress.{} is {}, expected a count >= 0", key, n));
+      const auto n = json_checked::read_checked<long>(p.at(key), 0L, fmt::format("{}: progress.{}", source, key));
+      json_checked::require(n >= 0 && n <= hi, source, fmt::format("progress.{} is {}, expected a count >= 0", key, n));
       return n;
     };
     progress.step_size = number("step_size", 0.0);
-    require(progress.step_size > 0.0, source, "progress.step_size is 0, expected a step > 0");
+    json_checked::require(progress.step_size > 0.0, source, "progress.step_size is 0, expected a step > 0");
     progress.step_ceiling = number("step_ceiling", 0.0);
     if (p.contains("phi_unjammed")) progress.phi_unjammed = number("phi_unjammed", 0.0);  // absent from older checkpoints
     progress.trials = count("trials", LONG_MAX);
@@ -194,7 +135,7 @@ DecompressionProgress<D> progress_from_checkpoint(const nlohmann::json& checkpoi
     progress.wall_seconds = number("wall_seconds", 0.0);
     p.at("finished").get_to(progress.finished);
     progress.jammed = state_from_json<D>(checkpoint.at("state"), source + ": state");
-    require(progress.jammed.size() == config.n && progress.jammed.mu == config.mu, source,
+    json_checked::require(progress.jammed.size() == config.n && progress.jammed.mu == config.mu, source,
             fmt::format("the state has {} particles and mu = {}, the config n = {} and mu = {}",
                         progress.jammed.size(), progress.jammed.mu, config.n, config.mu));
     return progress;

@@ -97,6 +97,26 @@ def test_state_views_and_arrays():
     assert p.shape == (16, 3) and np.isfinite(p).all()  # the view keeps its state alive
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_sheared_state_survives_every_format(tmp_path, dim):
+    s = loosepack.random_state(dim, 16, seed=4)
+    assert s.shear == 0.0 and "shear" not in s.to_json()
+    t = loosepack.State(s.positions.copy(), s.diameters.copy(), s.box, shear=0.1 + 0.2)
+    assert t.shear == 0.1 + 0.2 and t.to_json()["shear"] == t.shear
+    x, y = t.positions[:, 0], t.positions[:, 1]
+    assert ((y >= 0) & (y < t.box) & (x - t.shear * y >= 0) & (x - t.shear * y < t.box)).all()
+    for name in ("t.json", "t.data", "t.xyz"):
+        t.write(str(tmp_path / name))
+        u = loosepack.State.read(str(tmp_path / name))
+        assert same_bits(np.array([u.shear, u.box]), np.array([t.shear, t.box])), name
+        assert same_bits(u.positions, t.positions) and same_bits(u.diameters, t.diameters), name
+    assert '"shear": 0.30000000000000004,' in (tmp_path / "t.json").read_text()
+    t.write(str(tmp_path / "t.dump"))
+    assert "ITEM: BOX BOUNDS xy xz yz pp pp pp" in (tmp_path / "t.dump").read_text()
+    s.write(str(tmp_path / "s.json"))
+    assert "shear" not in (tmp_path / "s.json").read_text()
+
+
 def test_relax_equals_cli_minimise(tmp_path):
     f, out, report = tmp_path / "r.json", tmp_path / "o.json", tmp_path / "rep.json"
     cli("random", "--dim", 2, "--n", 40, "--seed", 3, "--out", f)
@@ -194,6 +214,10 @@ def test_analyse_equals_cli(tmp_path):
     (lambda: loosepack.relax(loosepack.random_state(2, 8), minimiser="bfgs"), "--minimiser must be"),
     (lambda: loosepack.State(np.full((4, 2), math.nan), np.ones(4), 4.0), "nan"),
     (lambda: loosepack.State(np.zeros((4, 2)), np.ones(3), 4.0), "diameters"),
+    (lambda: loosepack.State(np.zeros((4, 2)), np.ones(4), 4.0, shear=0.6),
+     "shear is 0.6, expected a finite number in [-0.5, 0.5]"),
+    (lambda: loosepack.State(np.zeros((4, 3)), np.ones(4), 4.0, shear=math.nan), "shear is nan"),
+    (lambda: loosepack.State(np.zeros((4, 2)), np.ones(4), 4.0, shear=-math.inf), "shear is -inf"),
     (lambda: loosepack.State.read("/nonexistent/x.json"), "/nonexistent/x.json"),
     (lambda: loosepack.State.read("x.pdb"), "unknown extension '.pdb'"),
     (lambda: loosepack.random_state(2, 32, dist="bidisperse:0.5"), "RATIO (large over small diameter) must be >= 1, got 0.5"),
@@ -277,3 +301,5 @@ def test_docstrings():
               loosepack.State.read, loosepack.State.write):
         assert f.__doc__ and len(f.__doc__) > 80
     assert "friction_solver" in loosepack.relax.__doc__
+    assert "shear=0.0" in loosepack.State.__doc__
+    assert "Lees-Edwards shear, tilt xy over L" in loosepack.State.shear.__doc__

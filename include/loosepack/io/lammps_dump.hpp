@@ -11,9 +11,10 @@
 namespace loosepack {
 
 // One frame: ITEM: TIMESTEP, NUMBER OF ATOMS, BOX BOUNDS pp pp pp ([0, L) per axis; in 2D z
-// in [-0.5, 0.5]) and ATOMS id type x y z radius fx fy fz, ids 1..N in packing order, types
-// one per distinct diameter (smallest first, as in the LAMMPS data file), positions wrapped,
-// z = fz = 0 in 2D. The force is the sum of the contact forces on the particle at its
+// in [-0.5, 0.5]; a sheared box: BOX BOUNDS xy xz yz pp pp pp, LAMMPS's bounding box of the
+// tilted cell and the tilts xy = shear L, 0, 0) and ATOMS id type x y z radius fx fy fz, ids
+// 1..N in packing order, types one per distinct diameter (smallest first, as in the LAMMPS
+// data file), positions wrapped, z = fz = 0 in 2D. The force is the sum of the contact forces on the particle at its
 // position (with the packing's committed springs): the residual of a balanced state.
 template <int D>
 std::string lammps_dump_frame(const Packing<D>& p, long step);

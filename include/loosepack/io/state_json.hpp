@@ -24,8 +24,8 @@ struct ContactReport {
   bool sliding = false;
 };
 
-// The state as JSON. phi is packing_fraction(p); positions are wrapped into [0, L). The
-// springs written are those of `contacts` (p.springs is not consulted: the reports carry
+// The state as JSON. phi is packing_fraction(p); positions are wrapped into the box (Box::wrap);
+// "shear" follows "box" only when the box is sheared. The springs written are those of `contacts` (p.springs is not consulted: the reports carry
 // the committed springs). Throws RunError for non-finite numbers or inconsistent contacts,
 // which could not be read back.
 template <int D>
@@ -50,8 +50,8 @@ nlohmann::json read_json_file(const std::filesystem::path& path);
 int read_state_dimension(const nlohmann::json& state, const std::string& source = "state");
 
 // Reads and validates a state. Every failure throws InputError naming the field and the
-// bad value. Positions are wrapped into [0, L); phi, pressure, fn, ft are checked for type
-// and ignored; kn and kt default to 1. Listed springs go into Packing::springs in file
+// bad value. Positions are wrapped into the box; phi, pressure, fn, ft are checked for type
+// and ignored; kn and kt default to 1, shear to 0 (|shear| <= 1/2). Listed springs go into Packing::springs in file
 // order, except in a frictionless state (mu = 0), which has no springs.
 template <int D>
 Packing<D> state_from_json(const nlohmann::json& state, const std::string& source = "state");

@@ -16,7 +16,8 @@ namespace loosepack {
 // then two-letter ones, then X. ASE refuses names that are not element symbols.
 std::string xyz_species_name(int index);
 
-// 2D states get z = 0, a z cell of the largest diameter and pbc="T T F".
+// 2D states get z = 0, a z cell of the largest diameter and pbc="T T F". A sheared box has
+// the lattice vectors (L, 0, 0), (shear L, L, 0), (0, 0, Lz) and a key shear=S.
 template <int D>
 std::string to_extended_xyz(const Packing<D>& p);
 
@@ -24,8 +25,10 @@ template <int D>
 void write_xyz(const std::filesystem::path& path, const Packing<D>& p);
 
 // Reads one frame as ASE, OVITO and write_xyz write it: line 1 the atom count, line 2
-// key=value pairs (keys in any case, values bare, "quoted" or {braced}) with a diagonal
-// Lattice, square or cubic to 1e-12 relative, optional pbc and Origin, and Properties (by
+// key=value pairs (keys in any case, values bare, "quoted" or {braced}) with a Lattice,
+// square or cubic to 1e-12 relative and diagonal but for the x component xy of the second
+// vector, |xy| <= L / 2: the scene's shear is shear_of_tilt(xy, L), or the key shear=S when
+// given (it must agree with xy to 1e-12 L); optional pbc and Origin, and Properties (by
 // default species:S:1:pos:R:3) with pos:R:3 and a radius:R:1, radii:R:1 or diameter:R:1
 // column; other columns are skipped by their declared widths and checked against their types
 // (S, R, I, L). The dimension: `dim` when given, else 2 when pbc says "T T F" or every z is
