@@ -1,6 +1,7 @@
 // Athermal quasistatic shear: the initial slope of the stress-strain curve against the
 // Hessian's C_xyxy, the box shear carried past 1/2, a run killed and resumed against an
-// uninterrupted one, and the refusals.
+// uninterrupted one, frictional springs across the sheared faces and the Coulomb cone,
+// and the refusals.
 #include <cmath>
 
 #include <catch2/catch.hpp>
@@ -147,8 +148,76 @@ TEST_CASE("shear refuses bad settings and frictional states, naming the value", 
   refused([](ShearConfig& c) { c.max_strain = INFINITY; }, "got inf");
   refused([](ShearConfig& c) { c.event_drop = -1.0; }, "--event-drop must be a finite number >= 0, got -1");
   refused([](ShearConfig& c) { c.relax.minimiser = "simplex"; }, "simplex");
-  ShearProgress<2> frictional;
-  frictional.state = test::random_scene<2>(64, 0.86, 1);
-  frictional.state.mu = 0.5;
-  CHECK_THROWS_WITH(run_shear(ShearConfig{}, frictional), Catch::Contains("mu = 0.5"));
+}
+
+TEST_CASE("a frictional contact across the sheared faces takes up the same spring as inside the box",
+          "[shear][friction]") {
+  // Two pairs with the same separation r = x_i - x_j = (-0.5, -0.8): one inside the box,
+  // one through the images across the y faces.
+  Packing<2> p;
+  p.box.side = 10.0;
+  p.mu = 0.5;
+  p.diameters = {1.0, 1.0, 1.0, 1.0};
+  p.positions = {{3.0, 5.0}, {3.5, 5.8}, {7.0, 9.6}, {7.5, 0.4}};
+  const double dgamma = 1e-3;
+  apply_simple_shear(p, dgamma);
+  REQUIRE(p.springs.size() == 2);
+  // Sticking: the spring is the affine displacement u = dgamma r_y e_x in the tangent
+  // plane of the sheared contact, r + u.
+  const Vec<2> r(-0.5, -0.8), u(dgamma * r[1], 0.0);
+  const Vec<2> n = (r + u).normalized();
+  const Vec<2> expected = u - u.dot(n) * n;
+  for (const auto& s : p.springs) {
+    CAPTURE(s.i, s.j, s.spring.transpose(), expected.transpose());
+    CHECK((s.spring - expected).norm() <= 1e-12 * expected.norm());
+  }
+  CHECK(p.box.shear == dgamma);
+}
+
+TEST_CASE("frictional shear keeps every state balanced within the Coulomb cone", "[shear][friction]") {
+  ShearProgress<2> progress;
+  progress.state = test::random_scene<2>(128, 0.86, 2);
+  progress.state.mu = 0.5;
+  ShearConfig c;
+  c.strain_step = 2e-3;
+  c.max_strain = 0.016;
+  run_shear<2>(c, progress, [&](const ShearProgress<2>& p) {
+    const ShearRow& row = p.trace.back();
+    CAPTURE(row.step);
+    CHECK(row.converged);
+    CHECK(row.measures.max_residual <= c.relax.options.tol);
+    System<2, SpringTangential> system(p.state);
+    for (const auto& contact : system.contacts(System<2, SpringTangential>::coordinates_of(p.state)))
+      CHECK(contact.tangential_force.norm() <= (1.0 + 1e-9) * p.state.mu * contact.normal_force);
+    return true;
+  });
+  REQUIRE(progress.finished);
+  CHECK(progress.trace.back().measures.sliding_fraction >= 0.0);
+  CHECK(std::abs(progress.state.box.shear - 0.016) < 1e-15);
+}
+
+TEST_CASE("a frictional shear run killed and resumed equals an uninterrupted one", "[shear][friction]") {
+  ShearConfig c;
+  c.strain_step = 2e-3;
+  c.max_strain = 0.012;
+  Packing<2> start = test::random_scene<2>(128, 0.86, 6);
+  start.mu = 1.0;
+  ShearProgress<2> whole;
+  whole.state = start;
+  run_shear(c, whole);
+  ShearProgress<2> killed;
+  killed.state = start;
+  run_shear<2>(c, killed, [](const ShearProgress<2>& p) { return p.trace.size() < 4; });
+  const auto checkpoint = nlohmann::json::parse(shear_checkpoint_json(c, killed).dump());
+  ShearProgress<2> resumed = shear_progress_from_checkpoint<2>(checkpoint, "checkpoint");
+  run_shear(shear_config_from_json(checkpoint.at("config"), "checkpoint"), resumed);
+  REQUIRE(resumed.trace.size() == whole.trace.size());
+  for (std::size_t k = 0; k < whole.trace.size(); ++k) {
+    CAPTURE(k);
+    CHECK(same_rows(resumed.trace[k], whole.trace[k]));
+  }
+  CHECK(resumed.state.positions == whole.state.positions);
+  REQUIRE(resumed.state.springs.size() == whole.state.springs.size());
+  for (std::size_t k = 0; k < whole.state.springs.size(); ++k)
+    CHECK(resumed.state.springs[k].spring == whole.state.springs[k].spring);
 }

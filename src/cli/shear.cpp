@@ -178,7 +178,6 @@ Command add_shear(CLI::App& app) {
     const int dim = read_state_dimension(state, a.input);
     const auto begin = [&]<int D>(ShearProgress<D> progress) {
       progress.state = state_from_json<D>(state, a.input);
-      require_shearable(progress.state);
       ensure_writable_folder(dir);
       const nlohmann::json run_file = {{"config", shear_config_to_json(c)}, {"state", a.input}};
       write_file_atomically(dir / "run.json", run_file.dump(2) + "\n");

@@ -509,15 +509,20 @@ double System<D, T>::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& force) 
 }
 
 template <int D, class T>
-Vec<D> System<D, T>::relative_displacement(int a, int b) const
+Vec<D> System<D, T>::relative_displacement(int index, int a, int b) const
   requires(T::has_springs)
 {
   // Clang 14 instantiates this for System<D> too (explicit instantiation ignores the
   // constraint), so the bodies are guarded once more.
   if constexpr (T::has_springs) {
     const SpringState<D>& s = springs_;
-    return (Eigen::Map<const Vec<D>>(internal_[a].x) - s.reference[a]) -
-           (Eigen::Map<const Vec<D>>(internal_[b].x) - s.reference[b]);
+    Vec<D> u = (Eigen::Map<const Vec<D>>(internal_[a].x) - s.reference[a]) -
+               (Eigen::Map<const Vec<D>>(internal_[b].x) - s.reference[b]);
+    if (s.step_shear != 0.0) {
+      const auto image = list_.ordered_pairs()[static_cast<std::size_t>(index)].image;
+      u[0] += s.step_shear * list_.shifts()[static_cast<std::size_t>(image)][1];
+    }
+    return u;
   } else {
     return Vec<D>::Zero();
   }
@@ -552,7 +557,7 @@ TangentialForce<D> System<D, T>::contact_tangential(int index, int a, int b, con
     const int slot = s.slot[static_cast<std::size_t>(index)];
     if (slot < 0) return {};
     return tangential_force<D>(s.committed[static_cast<std::size_t>(slot)].xi,
-                               relative_displacement(a, b), rotation_sum(a, b), n,
+                               relative_displacement(index, a, b), rotation_sum(a, b), n,
                                dist > 0.0 ? 1.0 / dist : 0.0, s.kt, s.mu * fn);
   } else {
     return {};
@@ -579,7 +584,7 @@ void System<D, T>::add_to_batch(ContactBatch& batch, int index, int a, int b, co
     batch.open[k] = false;
     if (slot >= 0) {
       batch.xi0[k] = s.committed[static_cast<std::size_t>(slot)].xi;
-      batch.u[k] = relative_displacement(a, b);
+      batch.u[k] = relative_displacement(index, a, b);
       batch.w[k] = rotation_sum(a, b);
       batch.limit[k] = s.limits_frozen ? s.limit[static_cast<std::size_t>(slot)] : s.mu * fn;
     } else {
@@ -794,7 +799,7 @@ std::vector<StepContact<D>> System<D, T>::step_contacts(const Eigen::VectorXd& x
       c.i = input_index(pair.i);
       c.j = input_index(pair.j);
       c.separation = dist * n;
-      c.displacement = relative_displacement(pair.i, pair.j);
+      c.displacement = relative_displacement(index, pair.i, pair.j);
       c.rotation = rotation_sum(pair.i, pair.j);
       c.sprung = slot >= 0;
       c.spring0 = c.sprung ? s.committed[static_cast<std::size_t>(slot)].xi : Vec<D>::Zero();
@@ -842,6 +847,23 @@ Eigen::VectorXd System<D, T>::coordinates_of(const Packing<D>& packing) {
       Eigen::VectorXd::Zero(static_cast<Eigen::Index>(D + rotation_block) * packing.size());
   for (int i = 0; i < packing.size(); ++i) x.template segment<D>(D * i) = packing.positions[i];
   return x;
+}
+
+template <int D, class T>
+void System<D, T>::shear_box(double dgamma) {
+  if (!std::isfinite(dgamma)) throw InputError(fmt::format("box shear step {} is not finite", dgamma));
+  box_.shear += dgamma;
+  if (box_.shear > 0.5) box_.shear -= 1.0;
+  if (box_.shear < -0.5) box_.shear += 1.0;
+  const double d_max = 2.0 * *std::max_element(radii_.begin(), radii_.end());
+  const double width = box_.width();
+  if (width <= 2.0 * d_max)
+    throw InputError(fmt::format("box width {:.6g} at shear {:.6g} is not larger than twice the largest "
+                                 "diameter {:.6g}; use more particles", width, box_.shear, d_max));
+  skin_ = std::min(skin_, 0.5 * width - d_max - 1e-12 * width);
+  inner_skin_ = std::min(inner_skin_, skin_);
+  if constexpr (T::has_springs) springs_.step_shear += dgamma;
+  list_needs_build_ = true;
 }
 
 template <int D, class T>

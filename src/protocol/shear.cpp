@@ -52,20 +52,23 @@ bool ShearConfig::is_valid(std::string* why) const {
 
 template <int D>
 void apply_simple_shear(Packing<D>& p, double dgamma) {
+  if (p.frictional()) {
+    // The affine move as a strain step of its own, committed: each spring takes up the
+    // tangential part of its contact's affine displacement, projected onto the cone.
+    System<D, SpringTangential> system(p);
+    Eigen::VectorXd x = System<D, SpringTangential>::coordinates_of(p);
+    for (int i = 0; i < p.size(); ++i) x[D * i] += dgamma * x[D * i + 1];
+    system.shear_box(dgamma);
+    system.store_state(x, p);
+    p.box = system.box();
+    return;
+  }
   p.box.shear += dgamma;
   for (auto& x : p.positions) x[0] += dgamma * x[1];
   // (s L, L) and ((s - 1) L, L) span the same lattice with (L, 0).
   if (p.box.shear > 0.5) p.box.shear -= 1.0;
   if (p.box.shear < -0.5) p.box.shear += 1.0;
   for (auto& x : p.positions) x = p.box.wrap(x);
-}
-
-template <int D>
-void require_shearable(const Packing<D>& p) {
-  if (p.frictional())
-    throw InputError(fmt::format("shear takes frictionless states only (this one has mu = {}): the "
-                                 "springs do not yet follow the affine step across the sheared faces",
-                                 p.mu));
 }
 
 template <int D>
@@ -106,7 +109,6 @@ void run_shear(const ShearConfig& config, ShearProgress<D>& progress,
                const std::function<bool(const ShearProgress<D>&)>& after_step) {
   std::string why;
   if (!config.is_valid(&why)) throw InputError(why);
-  require_shearable(progress.state);
   const auto t0 = Clock::now();
   const double wall_before = progress.wall_seconds;
   const auto record = [&](ShearRow row) {
@@ -220,8 +222,6 @@ std::string shear_trace_csv(const std::vector<ShearRow>& trace) {
 
 template void apply_simple_shear<2>(Packing<2>&, double);
 template void apply_simple_shear<3>(Packing<3>&, double);
-template void require_shearable<2>(const Packing<2>&);
-template void require_shearable<3>(const Packing<3>&);
 template Stress<2> state_stress<2>(const Packing<2>&);
 template Stress<3> state_stress<3>(const Packing<3>&);
 template void run_shear<2>(const ShearConfig&, ShearProgress<2>&, const std::function<bool(const ShearProgress<2>&)>&);

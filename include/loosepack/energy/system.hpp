@@ -70,6 +70,10 @@ struct SpringState {
   double mu = 0.0;
   double kt = 0.0;
   std::vector<Vec<D>> reference;  // positions at the start of the strain step
+  // Simple shear of the box since the step started (System::shear_box): a pair seen
+  // through the images across the y faces moves by step_shear * shift_y along x on top of
+  // its particles' displacements.
+  double step_shear = 0.0;
   std::vector<Committed> committed;  // sorted by (a, b)
   std::vector<int> slot;             // per list pair (ordered_pairs order): committed index or -1
   std::vector<double> rotation;      // q of the last evaluation, rotation_dofs<D> per particle
@@ -162,6 +166,10 @@ class System {
   // positions written back (wrapped) into it.
   static Eigen::VectorXd coordinates_of(const Packing<D>& packing);
   void store_positions(const Eigen::VectorXd& x, Packing<D>& packing) const;
+  // Shears the box by dgamma (x -> x + dgamma y; its shear kept in [-1/2, 1/2] by whole
+  // lattice vectors). The caller moves the positions. With a spring model this is part of
+  // the strain step: the displacements since its start include the images' move.
+  void shear_box(double dgamma);
   // The end of a strain step: positions stored, and with a spring model the springs of
   // the contacts at x committed (projected; contacts that opened are dropped).
   void store_state(const Eigen::VectorXd& x, Packing<D>& packing);
@@ -203,9 +211,9 @@ class System {
   void refresh(const Eigen::VectorXd& x);
   void gather_internal_x();
   double evaluate_frictional(const Eigen::VectorXd& x, Eigen::VectorXd& force);
-  // Relative displacement of internal a against b, and the sum of their arc-length
-  // rotations, since the strain step started.
-  [[gnu::always_inline]] inline Vec<D> relative_displacement(int a, int b) const
+  // Relative displacement of internal a against b (the pair at list position index), and
+  // the sum of their arc-length rotations, since the strain step started.
+  [[gnu::always_inline]] inline Vec<D> relative_displacement(int index, int a, int b) const
     requires(Tangential::has_springs);
   [[gnu::always_inline]] inline Rot<D> rotation_sum(int a, int b) const
     requires(Tangential::has_springs);

@@ -2,6 +2,7 @@
 // Athermal quasistatic shear (AQS): simple shear x -> x + dgamma y of the positions and
 // the Lees-Edwards box in steps, each affine and then relaxed at the new box, from a state
 // relaxed at its own box (step 0). A step is a plastic event when the shear stress falls.
+// Frictional states carry their springs from step to step, as a decompression does.
 #include <functional>
 #include <string>
 #include <vector>
@@ -57,13 +58,11 @@ struct ShearProgress {
 
 // Simple shear of the box and the positions by dgamma: the box shear grows by dgamma and
 // is brought back into [-1/2, 1/2] by whole lattice vectors (the same lattice), the
-// positions are carried affinely and wrapped.
+// positions are carried affinely and wrapped. A frictional state commits the affine move
+// as a strain step: every spring takes up its contact's affine displacement (across the
+// sheared faces too), projected onto the Coulomb cone, before the relaxation.
 template <int D>
 void apply_simple_shear(Packing<D>& p, double dgamma);
-
-// Refuses (InputError) a state the shear protocol does not take: a frictional one.
-template <int D>
-void require_shearable(const Packing<D>& p);
 
 // The contact stress of a state at its positions, with its committed springs.
 template <int D>
@@ -72,7 +71,7 @@ Stress<D> state_stress(const Packing<D>& p);
 // Runs the steps left in progress (step 0 first if the trace is empty). after_step is
 // called after each step with the progress so far and returns false to stop (the run is
 // then left unfinished, to be resumed from that progress). Throws InputError for a bad
-// config or a state require_shearable refuses.
+// config.
 template <int D>
 void run_shear(const ShearConfig& config, ShearProgress<D>& progress,
                const std::function<bool(const ShearProgress<D>&)>& after_step = {});
