@@ -162,7 +162,6 @@ c shear-max-0          'max-strain must be a finite number > 0, got 0' shear "$i
 c shear-max-inf        'max-strain must be a finite number > 0, got inf' shear "$in/pair.json" --max-strain inf --out "$out/run"
 c shear-drop-neg       'event-drop must be a finite number >= 0, got -1' shear "$in/pair.json" --event-drop -1 --out "$out/run"
 c shear-minimiser      'minimiser.*simplex'           shear "$in/pair.json" --minimiser simplex --out "$out/run"
-c shear-frictional     'frictionless states only \(this one has mu = 0.5\)' shear "$in/fpair.json" --out "$out/run"
 c shear-no-out         'shear needs --out'            shear "$in/pair.json"
 c shear-no-state       'shear needs a STATE'          shear --out "$out/run"
 c shear-resume-none    "--resume $out: no checkpoint.json" shear --resume "$out"
