@@ -67,6 +67,7 @@ add_library(loosepack_core
   src/protocol/run_outputs.cpp
   src/protocol/relax_state.cpp
   src/protocol/shear.cpp
+  src/protocol/target_pressure.cpp
   src/io/packing_output.cpp
   src/rigidity/suitesparse.cpp
   src/rigidity/network.cpp
@@ -127,6 +128,7 @@ add_executable(loosepack
   src/cli/random.cpp
   src/cli/analyse.cpp
   src/cli/shear.cpp
+  src/cli/compress.cpp
   src/cli/bench.cpp
   src/cli/sweep.cpp
   src/cli/aggregate.cpp

@@ -32,6 +32,7 @@ add_executable(loosepack_tests
   test_moduli.cpp
   test_lees_edwards.cpp
   test_shear.cpp
+  test_target_pressure.cpp
 )
 target_link_libraries(loosepack_tests PRIVATE loosepack_core Catch2::Catch2)
 # Catch2's runner: its header-only implementation takes a sanitized -O2 build 90 s to

@@ -22,6 +22,7 @@ Command add_convert(CLI::App& app);
 Command add_random(CLI::App& app);
 Command add_analyse(CLI::App& app);
 Command add_shear(CLI::App& app);
+Command add_compress(CLI::App& app);
 Command add_bench(CLI::App& app);
 Command add_sweep(CLI::App& app);
 Command add_aggregate(CLI::App& app);

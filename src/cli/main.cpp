@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
       loosepack::cli::add_random(app),
       loosepack::cli::add_analyse(app),
       loosepack::cli::add_shear(app),
+      loosepack::cli::add_compress(app),
       loosepack::cli::add_bench(app),
       loosepack::cli::add_sweep(app),
       loosepack::cli::add_aggregate(app),
