@@ -136,6 +136,7 @@ add_executable(loosepack
   src/cli/validators.cpp
   src/cli/size_options.cpp
   src/cli/run_folder.cpp
+  src/cli/resumed_run.cpp
 )
 target_link_libraries(loosepack PRIVATE loosepack_core CLI11::CLI11)
 target_compile_definitions(loosepack PRIVATE LOOSEPACK_SCENES_DIR="${PROJECT_SOURCE_DIR}/data/scenes"

@@ -13,6 +13,8 @@ Reads DIR/jamming_points.csv, states.csv and distributions.csv and writes:
   zeta_<D>d             P(zeta), zeta = |f_t| / (mu f_n)
   sliding_fraction      n_s against mu, per dimension and preparation
   z_phi_mu1_<D>d        z against phi at mu = 1 for each history, with mu = 0
+  moduli_<D>d           G/B against z - z_c of every state of the frictionless runs with
+                        moduli (moduli.csv), each run's own z_c, with the fitted power law
 Figures whose data the aggregate does not hold are skipped.
 """
 import math
@@ -304,6 +306,42 @@ def z_phi_histories(out, states):
         save(fig, out, f"z_phi_mu1_{dim}d")
 
 
+def moduli(out, points, law_rows):
+    """G/B against z - z_c on log-log axes, one series per run, with the G_over_B_vs_dz law."""
+    laws = {(r["dim"], r["n"], r["prep"], r["history"]): r for r in law_rows if r["law"] == "G_over_B_vs_dz"}
+    for dim in sorted({r["dim"] for r in points}):
+        # The points of the fit: z > z_c and G > 0 (a fixed box leaves some states unstable to shear).
+        sel = [r for r in points
+               if r["dim"] == dim and float(r["z"]) > float(r["z_c"]) and float(r["shear_over_bulk"]) > 0]
+        if not sel:
+            continue
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        runs = defaultdict(list)
+        for r in sel:
+            runs[(r["n"], r["prep"], r["history"], r["seed"])].append(r)
+        for k, (key, pts) in enumerate(sorted(runs.items())):
+            n, prep, history, seed = key
+            x = [float(r["z"]) - float(r["z_c"]) for r in pts]
+            ax.loglog(x, [float(r["shear_over_bulk"]) for r in pts], ".", ms=4, color=f"C{k % 10}",
+                      label=f"N = {n}, {prep}, seed {seed}")
+        for (law_dim, n, prep, history), law in sorted(laws.items()):
+            if law_dim != dim or int(law["points"]) < 2:
+                continue
+            xs = [float(r["z"]) - float(r["z_c"]) for r in sel if (r["n"], r["prep"], r["history"]) == (n, prep, history)]
+            lo, hi = min(xs), max(xs)
+            a, c = float(law["exponent"]), float(law["prefactor"])
+            err = float(law["exponent_err"])
+            error = f" ± {err:.2f}" if math.isfinite(err) else " (2 points)"
+            ax.loglog([lo, hi], [c * lo ** a, c * hi ** a], "k-", lw=1,
+                      label=f"fit: G/B = {c:.2g} (z - z_c)^{a:.2f}{error}")
+        ax.set_xlabel("z - z_c")
+        ax.set_ylabel("G / B")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+        fig.suptitle(f"{dim}D, mu = 0: G/B against z - z_c (z_c of each run)")
+        save(fig, out, f"moduli_{dim}d")
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
@@ -319,6 +357,8 @@ def main():
     distributions(out, dist)
     sliding_fraction(out, points)
     z_phi_histories(out, states)
+    moduli(out, rows_if_present(os.path.join(out, "moduli.csv")),
+           rows_if_present(os.path.join(out, "power_laws.csv")))
 
 
 if __name__ == "__main__":

@@ -288,7 +288,8 @@ py::tuple relax(const State& state, const std::string& minimiser, double tol, do
 
 // ---- decompress
 
-py::dict trace_arrays(const std::vector<TraceRow>& trace) {
+// The columns of trace.csv, and with moduli those of moduli.csv (NaN where a state has none).
+py::dict trace_arrays(const std::vector<TraceRow>& trace, const std::vector<StateModuli>& moduli) {
   const auto n = static_cast<py::ssize_t>(trace.size());
   py::array_t<std::int64_t> step(n), contacts(n), rattlers(n), iterations(n), force_evals(n);
   py::array_t<double> phi(n), pressure(n), energy(n), z(n), sliding(n), residual(n), seconds(n);
@@ -320,6 +321,20 @@ py::dict trace_arrays(const std::vector<TraceRow>& trace) {
   d["iterations"] = iterations;
   d["force_evals"] = force_evals;
   d["seconds"] = seconds;
+  if (moduli.empty()) return d;
+  const auto column = [&](std::optional<double> StateModuli::*field) {
+    py::array_t<double> a(n);
+    for (py::ssize_t k = 0; k < n; ++k)
+      a.mutable_at(k) = (moduli[static_cast<std::size_t>(k)].*field).value_or(std::nan(""));
+    return a;
+  };
+  d["bulk_modulus"] = column(&StateModuli::bulk);
+  d["shear_modulus"] = column(&StateModuli::shear);
+  d["bulk_modulus_affine"] = column(&StateModuli::bulk_affine);
+  d["shear_modulus_affine"] = column(&StateModuli::shear_affine);
+  py::array_t<double> moduli_seconds(n);
+  for (py::ssize_t k = 0; k < n; ++k) moduli_seconds.mutable_at(k) = moduli[static_cast<std::size_t>(k)].seconds;
+  d["moduli_seconds"] = moduli_seconds;
   return d;
 }
 
@@ -390,7 +405,7 @@ py::tuple run_decompression(const DecompressionConfig& config, std::optional<Pac
     summary = final_summary(config, progress);
     if (dir) write_final_outputs(*dir, progress, summary);
   }
-  return py::make_tuple(to_python(summary), trace_arrays(progress.trace));
+  return py::make_tuple(to_python(summary), trace_arrays(progress.trace, progress.moduli));
 }
 
 py::tuple decompress(std::optional<int> dim, std::optional<long long> n, double mu, py::int_ seed,
@@ -402,7 +417,7 @@ py::tuple decompress(std::optional<int> dim, std::optional<long long> n, double 
                      std::optional<double> md_time_step, double md_restitution, double md_drag,
                      double md_kinetic_tol, double md_residual_tol, long md_max_steps,
                      std::optional<std::string> out, py::object progress, std::optional<State> start,
-                     const std::string& dist, const py::object& diameters) {
+                     const std::string& dist, const py::object& diameters, bool moduli) {
   if (seed.cast<py::object>() < py::int_(0) || seed.cast<py::object>() > py::int_(UINT64_MAX))
     throw InputError(fmt::format("--seed: expected a whole number in [0, 2^64 - 1], got '{}'",
                                  py::str(seed).cast<std::string>()));
@@ -432,6 +447,7 @@ py::tuple decompress(std::optional<int> dim, std::optional<long long> n, double 
   c.prep_relaxation = prep_relaxation;
   c.history = history;
   c.kt_ratio = kt_ratio;
+  c.moduli = moduli;
   c.minimiser.tol = tol;
   c.max_step = max_step;
   c.prep_step = prep_step;
@@ -704,14 +720,14 @@ Releases the GIL; Ctrl-C stops the minimiser and raises KeyboardInterrupt.)");
         py::arg("md_restitution") = 0.0, py::arg("md_drag") = 1e-3, py::arg("md_kinetic_tol") = 1e-6,
         py::arg("md_residual_tol") = 1e-3, py::arg("md_max_steps") = 2'000'000L, py::arg("out") = py::none(),
         py::arg("progress") = py::none(), py::arg("start") = py::none(), py::arg("dist") = "default",
-        py::arg("diameters") = py::none(),
+        py::arg("diameters") = py::none(), py::arg("moduli") = false,
         R"(decompress(*, dim=3, n=1024, mu=0.0, seed=1, phi_init=None, prep="frictionless",
            prep_relaxation="md", history="static", minimiser=None, kt_ratio=1.0, tol=1e-9,
            max_evals=None, stall_window=None, commit_interval=None, friction_solver=None,
            max_step=5e-3, prep_step=5e-3, prep_max_evals=20000, resolution=None,
            md_time_step=None, md_restitution=0.0, md_drag=1e-3, md_kinetic_tol=1e-6,
            md_residual_tol=1e-3, md_max_steps=2000000, out=None, progress=None, start=None,
-           dist="default", diameters=None)
+           dist="default", diameters=None, moduli=False)
   -> (summary, trace)
 
 Find the jamming point of a random packing by decompression (`loosepack decompress`).
@@ -771,6 +787,10 @@ summary["converged"] False; a preparation that fails raises RuntimeError.
   start            A State to start from instead of the random one (its positions,
                    diameters and box; mu and kt_ratio of this call; rescaled to phi_init if
                    given); the summary's size_distribution is then "given")
+  moduli           Frictionless runs: also the elastic constants of every accepted state,
+                   as `loosepack decompress --moduli` (moduli.csv in out): the trace gains
+                   bulk_modulus, shear_modulus, bulk_modulus_affine, shear_modulus_affine
+                   (NaN where a state has none) and moduli_seconds
 Releases the GIL; Ctrl-C (checked at each trial and preparation step) stops the run and
 raises KeyboardInterrupt.)");
 

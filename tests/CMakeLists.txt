@@ -30,6 +30,7 @@ add_executable(loosepack_tests
   test_threads.cpp
   test_internal_order.cpp
   test_moduli.cpp
+  test_decompression_moduli.cpp
   test_lees_edwards.cpp
   test_shear.cpp
   test_target_pressure.cpp
@@ -64,6 +65,9 @@ set_tests_properties(cli_bad_input PROPERTIES LABELS fast TIMEOUT 300)
 add_test(NAME cli_shear COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_shear_test.sh $<TARGET_FILE:loosepack>
          ${PROJECT_SOURCE_DIR}/data/scenes)
 set_tests_properties(cli_shear PROPERTIES LABELS fast TIMEOUT 300 COST 50)
+
+add_test(NAME cli_compress COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_compress_test.sh $<TARGET_FILE:loosepack>)
+set_tests_properties(cli_compress PROPERTIES LABELS fast TIMEOUT 300 COST 50)
 
 add_test(NAME cli_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_test.sh $<TARGET_FILE:loosepack>)
 set_tests_properties(cli_resume PROPERTIES LABELS fast TIMEOUT 300 COST 100)

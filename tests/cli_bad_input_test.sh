@@ -166,6 +166,19 @@ c shear-no-out         'shear needs --out'            shear "$in/pair.json"
 c shear-no-state       'shear needs a STATE'          shear --out "$out/run"
 c shear-resume-none    "--resume $out: no checkpoint.json" shear --resume "$out"
 c shear-resume-flag    'do not pass --strain-step'    shear --resume "$out" --strain-step 0.1
+c compress-neg         'pressure must be a finite number > 0, got -0.001' compress "$in/pair.json" --pressure -1e-3 --out "$out/run"
+c compress-nan         'pressure must be a finite number > 0, got nan' compress "$in/pair.json" --pressure nan --out "$out/run"
+c compress-zero        'pressure must be a finite number > 0, got 0' compress "$in/pair.json" --pressure 0 --out "$out/run"
+c compress-list        "--pressures: 'x' is not a finite pressure" compress "$in/pair.json" --pressures 1e-3,x --out "$out/run"
+c compress-list-up     '--pressures must decrease'    compress "$in/pair.json" --pressures 1e-4,1e-3 --out "$out/run"
+c compress-sweep       'pressure-sweep must be PMAX:PMIN:PER_DECADE' compress "$in/pair.json" --pressure-sweep 1e-2:1e-6 --out "$out/run"
+c compress-sweep-order 'PMAX > PMIN > 0'              compress "$in/pair.json" --pressure-sweep 1e-6:1e-2:4 --out "$out/run"
+c compress-two         'excludes'                     compress "$in/pair.json" --pressure 1e-3 --pressures 1e-3 --out "$out/run"
+c compress-none        'needs --pressure, --pressures or --pressure-sweep' compress "$in/pair.json" --out "$out/run"
+c compress-no-state    'needs a STATE or --random'    compress --pressure 1e-3 --out "$out/run"
+c compress-tol         'pressure-tol must lie in .0, 1., got 2' compress "$in/pair.json" --pressure 1e-3 --pressure-tol 2 --out "$out/run"
+c compress-no-out      'compress needs --out'         compress "$in/pair.json" --pressure 1e-3
+c compress-resume-none "--resume $out: no checkpoint.json" compress --resume "$out"
 c export-xyz-proc      '--xyz /proc/o.xyz'            export "$in/pair.json" --xyz /proc/o.xyz
 c export-no-xyz        '--xyz'                        export "$in/pair.json"
 c dump-unwritable      '--dump /proc/o.dump'          decompress --dim 2 --n 32 --out "$out/run" --dump /proc/o.dump

@@ -20,29 +20,37 @@ kill_after_rows() {
   kill -9 "$pid" 2>/dev/null
   wait "$pid" 2>/dev/null
 }
-# same_outputs A B: every file of run folder A equals B's byte for byte, except the timing
-# fields, which are dropped before comparing: trace.csv's `seconds` column, summary.json's
-# `wall_seconds` and `rigidity.seconds`, checkpoint.json's `progress.wall_seconds` and each
-# trace row's `seconds`. Prints the first difference and fails when one is found.
+# same_outputs A B: every file of run folder A (subfolders included) equals B's byte for
+# byte, except the timing fields, which are dropped before comparing: the `seconds` column
+# of trace.csv, moduli.csv and stress_strain.csv; summary.json's `wall_seconds`,
+# `rigidity.seconds` and each rung's `seconds`; checkpoint.json's `progress.wall_seconds`
+# and the `seconds` of each trace, moduli and rung row. Prints the first difference and
+# fails when one is found.
 same_outputs() {
   python3 - "$1" "$2" <<'PY'
 import json, os, sys
 a, b = sys.argv[1], sys.argv[2]
-names = sorted(set(os.listdir(a)) | set(os.listdir(b)))
+def files(root):
+    return {os.path.relpath(os.path.join(d, f), root) for d, _, fs in os.walk(root) for f in fs}
+names = sorted(files(a) | files(b))
+def drop_seconds(rows):
+    for row in rows:
+        row.pop("seconds", None)
 def timeless(name, text):
-    if name == "trace.csv":
+    if name in ("trace.csv", "moduli.csv", "stress_strain.csv"):
         return "\n".join(line.rsplit(",", 1)[0] for line in text.splitlines())
     if name == "summary.json":
         j = json.loads(text)
         j.pop("wall_seconds", None)
         if isinstance(j.get("rigidity"), dict):
             j["rigidity"].pop("seconds", None)
+        drop_seconds(j.get("rungs", []))
         return json.dumps(j, sort_keys=True)
     if name == "checkpoint.json":
         j = json.loads(text)
         j["progress"].pop("wall_seconds", None)
-        for row in j["progress"]["trace"]:
-            row.pop("seconds", None)
+        for key in ("trace", "moduli", "rungs"):
+            drop_seconds(j["progress"].get(key, []))
         return json.dumps(j, sort_keys=True)
     return text
 bad = []

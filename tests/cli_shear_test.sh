@@ -13,34 +13,6 @@ source "$(dirname "$0")/cli_common.sh"
 check() { if eval "$1"; then pass; else fail "$2"; fi; }
 run=(shear "$scenes/s2d_086.json" --strain-step 2e-3 --max-strain 0.06 --quiet)
 
-# same_shear A B: the run folders hold the same files (events/ included), byte for byte once
-# the timing fields are dropped (stress_strain.csv `seconds`, the summary's and checkpoint's
-# `wall_seconds`, the checkpoint rows' `seconds`).
-same_shear() {
-  python3 - "$1" "$2" <<'PY'
-import json, os, sys
-def files(root):
-    return sorted(os.path.relpath(os.path.join(d, f), root) for d, _, fs in os.walk(root) for f in fs)
-def timeless(name, text):
-    if name == "stress_strain.csv":
-        return "\n".join(line.rsplit(",", 1)[0] for line in text.splitlines())
-    if name in ("summary.json", "checkpoint.json"):
-        j = json.loads(text)
-        j.pop("wall_seconds", None)
-        if "progress" in j:
-            j["progress"].pop("wall_seconds", None)
-            for row in j["progress"]["trace"]:
-                row.pop("seconds", None)
-        return json.dumps(j, sort_keys=True)
-    return text
-a, b = sys.argv[1:]
-if files(a) != files(b):
-    sys.exit(f"different files: {sorted(set(files(a)) ^ set(files(b)))}")
-for name in files(a):
-    if timeless(name, open(os.path.join(a, name)).read()) != timeless(name, open(os.path.join(b, name)).read()):
-        sys.exit(f"{name} differs")
-PY
-}
 
 "$bin" "${run[@]}" --out "$work/a"
 check '[ $? -eq 0 ]' "the reference shear run failed"
@@ -64,7 +36,7 @@ state = json.load(open(os.path.join(d, "state.json")))
 assert abs(state["shear"] - 0.06) < 1e-12, state["shear"]
 PY
 "$bin" "${run[@]}" --out "$work/b"
-same_shear "$work/a" "$work/b" && pass || fail "the same shear command twice gives different files"
+same_outputs "$work/a" "$work/b" && pass || fail "the same shear command twice gives different files"
 
 seed=${LOOSEPACK_TEST_SEED:-$((RANDOM * 32768 + RANDOM))}
 RANDOM=$seed
@@ -84,7 +56,7 @@ check 'python3 -c "import json, sys; json.load(open(sys.argv[1]))" "$killed/chec
 check '[ ! -e "$killed/summary.json" ]' "the killed run had finished before the kill (seed $seed)"
 "$bin" shear --resume "$killed" --quiet
 check '[ $? -eq 0 ]' "the resumed shear run failed (seed $seed)"
-same_shear "$work/a" "$killed" && pass || fail "the resumed shear run differs from the uninterrupted one (seed $seed)"
+same_outputs "$work/a" "$killed" && pass || fail "the resumed shear run differs from the uninterrupted one (seed $seed)"
 expect_code() { "$bin" "$@" >/dev/null 2>&1; echo $?; }
 check '[ "$(expect_code shear "$scenes/s2d_086.json" --out "$work/a")" -eq 2 ]' "shear --out over a run is not refused"
 check '[ "$(expect_code shear --resume "$work/a")" -eq 0 ]' "resuming a finished shear run does not exit 0"

@@ -75,6 +75,41 @@ expect 0 "" -- decompress --resume "$run" --quiet
 
 # Killing and resuming runs, and repeating them bit for bit: cli_resume_test.sh.
 
+# --moduli: moduli.csv beside the trace, a row per trace row with its step, phi, pressure and
+# z, and B > 0; the run itself unchanged; kept by --resume; refused with friction.
+moduli_run="$work/moduli2d"
+expect 0 "" -- decompress --dim 2 --n 64 --seed 3 --moduli --out "$moduli_run" --quiet
+header=$(head -n1 "$moduli_run/moduli.csv")
+[ "$header" = "step,phi,pressure,z,bulk_modulus,shear_modulus,bulk_modulus_affine,shear_modulus_affine,seconds" ] \
+  && pass || fail "moduli.csv header is '$header'"
+python3 - "$moduli_run" <<'PY' && pass || fail "moduli.csv does not follow trace.csv row by row with B > 0"
+import csv, sys
+d = sys.argv[1]
+trace = list(csv.DictReader(open(f"{d}/trace.csv")))
+moduli = list(csv.DictReader(open(f"{d}/moduli.csv")))
+assert len(trace) == len(moduli) > 2, (len(trace), len(moduli))
+for t, m in zip(trace, moduli):
+    assert all(t[k] == m[k] for k in ("step", "phi", "pressure", "z")), (t, m)
+    assert float(m["bulk_modulus"]) > 0 and float(m["shear_modulus"]) <= float(m["shear_modulus_affine"]), m
+PY
+diff <(cut -d, -f1-11 "$run/trace.csv") <(cut -d, -f1-11 "$moduli_run/trace.csv") >/dev/null && pass ||
+  fail "--moduli changed the trace"
+grep -q '"moduli": true' "$moduli_run/run.json" && grep -q '"moduli": false' "$run/run.json" && pass ||
+  fail "run.json does not record moduli"
+cp "$moduli_run/moduli.csv" "$work/moduli-before.csv"
+expect 0 "" -- decompress --resume "$moduli_run" --quiet
+cmp -s "$moduli_run/moduli.csv" "$work/moduli-before.csv" && pass || fail "resuming a finished run changed its moduli.csv"
+expect 2 "do not pass --moduli" -- decompress --resume "$run" --moduli
+expect 2 "--moduli needs a frictionless run \(mu = 0\).*got mu = 0.5" -- \
+  decompress --dim 2 --n 64 --mu 0.5 --moduli --out "$work/moduli-mu" --quiet
+[ ! -e "$work/moduli-mu" ] && pass || fail "decompress --moduli --mu 0.5 left a folder"
+# aggregate: the G/B law and its points from the run with moduli; the other counted.
+expect 0 "" -- aggregate "$moduli_run" "$run" --out "$work/moduli-agg" --no-plots
+grep -q "^2,64,frictionless,static,G_over_B_vs_dz," "$work/moduli-agg/power_laws.csv" && pass ||
+  fail "aggregate power_laws.csv lacks G_over_B_vs_dz"
+[ -s "$work/moduli-agg/moduli.csv" ] && grep -q "1 frictionless run with moduli.csv (1 without, left out)" \
+  "$work/moduli-agg/report.md" && pass || fail "aggregate did not write moduli.csv or count the runs without"
+
 # A LAMMPS dump beside the run: a frame per accepted step, TIMESTEP the trace's step; a
 # resume goes on with it, and may not add or move one.
 dumped="$work/dumped"

@@ -4,8 +4,10 @@
 #include <fstream>
 #include <iterator>
 #include <set>
+#include <string>
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "loosepack/core/errors.hpp"
@@ -226,4 +228,116 @@ TEST_CASE("the scaling collapse recovers p ~ dphi and z - z_c ~ dphi^1/2", "[swe
   CHECK(c[0].alpha == Approx(1.0).epsilon(0.02));  // prefactors differ between mu: scatter
   CHECK(c[0].beta == Approx(0.5).epsilon(1e-9));
   CHECK(c[0].pressure_points == 3 * 14);
+}
+
+TEST_CASE("a sweep passes --moduli to its frictionless runs only", "[sweep][moduli]") {
+  const auto has_moduli = [](const Task& t) {
+    return std::find(t.args.begin(), t.args.end(), "--moduli") != t.args.end();
+  };
+  Plan plan;
+  plan.mus = {0.0, 0.5};
+  plan.seeds = {1};
+  for (const auto& t : tasks_of(plan, "/tmp")) CHECK_FALSE(has_moduli(t));
+  plan.moduli = true;
+  for (const auto& t : tasks_of(plan, "/tmp")) {
+    INFO(t.name);
+    CHECK(has_moduli(t) == (t.name.find("-mu0-") != std::string::npos));
+  }
+}
+
+TEST_CASE("G/B against z - z_c recovers the exponent of exact data, frictionless runs with "
+          "moduli only",
+          "[sweep][moduli]") {
+  // G/B = 0.3 (z - z_c)^0.9 over three seeds, each with its own z_c; a state without moduli,
+  // one below z_c and one with G < 0 beside them are left out.
+  std::vector<RunRecord> runs;
+  for (std::uint64_t seed : {1, 2, 3}) {
+    RunRecord r;
+    r.dim = 2;
+    r.n = 256;
+    r.seed = seed;
+    r.prep = "frictionless";
+    r.history = "static";
+    r.z_c = 3.9 + 0.02 * seed;
+    r.has_moduli = true;
+    int step = 0;
+    for (double dz = 0.8; dz > 1e-2; dz *= 0.7, ++step) {
+      const double bulk = 0.5 + 0.1 * seed + dz;
+      r.moduli.push_back({step, 0.85, 1e-3, r.z_c + dz, bulk, bulk * 0.3 * std::pow(dz, 0.9)});
+    }
+    const double nan = std::nan("");
+    r.moduli.push_back({step + 1, 0.84, 1e-6, r.z_c + 1e-3, nan, nan});
+    r.moduli.push_back({step + 2, 0.84, 1e-7, r.z_c - 1e-3, 0.5, 1e-4});
+    r.moduli.push_back({step + 3, 0.84, 1e-7, r.z_c + 1e-3, 0.5, -1e-4});
+    runs.push_back(r);
+  }
+  RunRecord frictional = runs.front();  // mu > 0: no law, even with moduli
+  frictional.mu = 0.5;
+  runs.push_back(frictional);
+  RunRecord without = runs.front();  // an older run: counted, left out
+  without.seed = 4;
+  without.has_moduli = false;
+  without.moduli.clear();
+  runs.push_back(without);
+
+  const auto laws = moduli_laws(runs);
+  REQUIRE(laws.size() == 1);
+  const PowerLaw& l = laws[0];
+  CHECK(l.name == "G_over_B_vs_dz");
+  CHECK(l.dim == 2);
+  CHECK(l.n == 256);
+  CHECK(l.points == 3 * 13);
+  CHECK(l.exponent == Approx(0.9).epsilon(1e-12));
+  CHECK(l.prefactor == Approx(0.3).epsilon(1e-12));
+  CHECK(l.exponent_err == Approx(0.0).margin(1e-12));
+  CHECK(l.range == "mu = 0, z > z_c, G > 0; 3 runs");
+  const ModuliCoverage c = moduli_coverage(runs);
+  CHECK(c.with == 3);
+  CHECK(c.without == 1);
+
+  // Through run folders: moduli.csv read with its empty cells, and the aggregate's files.
+  const auto root = std::filesystem::temp_directory_path() / "loosepack_test_moduli_aggregate";
+  std::filesystem::remove_all(root);
+  for (const auto& r : runs) {
+    const auto dir = root / fmt::format("mu{}-seed{}", r.mu, r.seed);
+    std::filesystem::create_directories(dir);
+    nlohmann::json s = {{"dim", r.dim}, {"n", r.n}, {"mu", r.mu}, {"seed", r.seed}, {"prep", r.prep},
+                        {"history", r.history}, {"phi_c", 0.84}, {"z_c", r.z_c}, {"converged", true},
+                        {"last_jammed", {{"sliding_fraction", 0.0}, {"phi", 0.84}, {"pressure", 1e-7}, {"z", 4.0}}}};
+    std::ofstream(dir / "summary.json") << s.dump();
+    std::ofstream trace(dir / "trace.csv");
+    trace << "phi,pressure,z\n";
+    if (!r.has_moduli) {
+      trace << "0.84,1e-7,4.0\n";
+      continue;
+    }
+    std::ofstream moduli(dir / "moduli.csv");
+    moduli << "step,phi,pressure,z,bulk_modulus,shear_modulus,bulk_modulus_affine,shear_modulus_affine,seconds\n";
+    for (const auto& m : r.moduli) {
+      trace << fmt::format("{:.17g},{:.17g},{:.17g}\n", m.phi, m.pressure, m.z);
+      const auto cell = [](double x) { return std::isnan(x) ? std::string() : fmt::format("{:.17g}", x); };
+      moduli << fmt::format("{},{:.17g},{:.17g},{:.17g},{},{},{},{},0.001\n", m.step, m.phi, m.pressure, m.z,
+                            cell(m.bulk), cell(m.shear), cell(m.bulk), cell(m.shear));
+    }
+  }
+  const auto read = read_runs({root}, nullptr);
+  REQUIRE(read.size() == runs.size());
+  const auto again = moduli_laws(read);
+  REQUIRE(again.size() == 1);
+  CHECK(again[0].points == 3 * 13);
+  CHECK(again[0].exponent == Approx(0.9).epsilon(1e-9));
+  const auto out = root / "aggregate";
+  std::filesystem::create_directories(out);
+  write_aggregate(read, PowerLawRanges{}, out);
+  std::ifstream laws_csv(out / "power_laws.csv");
+  const std::string laws_text((std::istreambuf_iterator<char>(laws_csv)), std::istreambuf_iterator<char>());
+  CHECK_THAT(laws_text, Catch::Contains("2,256,frictionless,static,G_over_B_vs_dz,"));
+  std::ifstream points(out / "moduli.csv");
+  long lines = 0;
+  for (std::string line; std::getline(points, line);) ++lines;
+  CHECK(lines == 1 + 3 * 15);  // the header, and every state with moduli of the mu = 0 runs
+  std::ifstream report(out / "report.md");
+  const std::string report_text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  CHECK_THAT(report_text, Catch::Contains("3 frictionless runs with moduli.csv (1 without, left out)"));
+  std::filesystem::remove_all(root);
 }

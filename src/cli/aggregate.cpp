@@ -62,10 +62,13 @@ int run_aggregate(const AggregateArgs& a) {
   }
   for (const auto& root : roots)
     if (fs::exists(root / "sweep.json")) sweeps.push_back(read_json_file(root / "sweep.json"));
+  const sweep::ModuliCoverage moduli = sweep::moduli_coverage(runs);
   const nlohmann::json provenance = {{"command", sweep::this_command_line()},
                                      {"time", sweep::utc_time(std::time(nullptr))},
                                      {"runs", runs.size()},
                                      {"unfinished_runs", unfinished},
+                                     {"frictionless_runs_with_moduli", moduli.with},
+                                     {"frictionless_runs_without_moduli", moduli.without},
                                      {"force_evaluations", evals},
                                      {"run_wall_seconds_sum", run_seconds},
                                      {"runs_by_commit", commits},
@@ -73,6 +76,9 @@ int run_aggregate(const AggregateArgs& a) {
                                      {"machine", sweep::machine_description()}};
   write_file_atomically(fs::path(a.out) / "provenance.json", provenance.dump(2) + "\n");
   fmt::print(stderr, "aggregate: {} runs ({} unfinished left out) into {}\n", runs.size(), unfinished, a.out);
+  if (moduli.with > 0)
+    fmt::print(stderr, "aggregate: G/B from {} frictionless runs with moduli.csv ({} without, left out)\n",
+               moduli.with, moduli.without);
   fmt::print("{}", table);
   if (a.no_plots) return 0;
   draw_figures("aggregate", a.python, a.plot_script, a.out);

@@ -21,6 +21,7 @@
 #include "loosepack/io/state_json.hpp"
 #include "loosepack/protocol/decompression.hpp"
 #include "loosepack/protocol/target_pressure.hpp"
+#include "resumed_run.hpp"
 #include "run_folder.hpp"
 #include "size_options.hpp"
 
@@ -148,29 +149,19 @@ Command add_compress(CLI::App& app) {
   auto run_it = [args, sub]() -> int {
     CompressArgs& a = *args;
     if (!a.resume.empty()) {
-      for (const char* flag : {"state", "--random", "--pressure", "--pressures", "--pressure-sweep", "--pressure-tol",
-                               "--max-step", "--max-box-steps", "--fit-pressure-max", "--minimiser",
-                               "--friction-solver", "--tol", "--max-evals", "--out"})
-        if (sub->count(flag) > 0)
-          throw InputError(fmt::format("--resume takes the run's settings from its checkpoint; do not pass {}", flag));
-      const fs::path dir = a.resume;
-      const fs::path checkpoint = dir / "checkpoint.json";
-      if (!fs::exists(checkpoint))
-        throw InputError(fmt::format("--resume {}: no checkpoint.json in that folder", dir.string()));
-      const auto j = read_json_file(checkpoint);
-      const LadderConfig config =
-          ladder_config_from_json(j.contains("config") ? j.at("config") : j, checkpoint.string());
-      const int dim = j.contains("state") ? read_state_dimension(j.at("state"), checkpoint.string()) : 0;
-      if (dim != 2 && dim != 3) throw InputError(fmt::format("{}: the checkpoint has no state", checkpoint.string()));
-      ensure_writable_folder(dir);
-      remove_stale_temporaries(dir);
-      a.input = j.value("input", std::string());
+      const ResumedRun r = open_resumed_run(
+          *sub, a.resume, {"state", "--random", "--pressure", "--pressures", "--pressure-sweep", "--pressure-tol",
+                           "--max-step", "--max-box-steps", "--fit-pressure-max", "--minimiser", "--friction-solver",
+                           "--tol", "--max-evals", "--out"});
+      const std::string source = r.checkpoint_file.string();
+      const LadderConfig config = ladder_config_from_json(r.checkpoint.value("config", nlohmann::json()), source);
+      a.input = r.input;
       const auto go_on = [&]<int D>(LadderProgress<D> progress) {
-        if (progress.rungs.size() == config.pressures.size() && fs::exists(dir / "summary.json")) return 0;
-        return run<D>(a, config, dir, std::move(progress));
+        if (progress.rungs.size() == config.pressures.size() && fs::exists(r.dir / "summary.json")) return 0;
+        return run<D>(a, config, r.dir, std::move(progress));
       };
-      return dim == 2 ? go_on(ladder_progress_from_checkpoint<2>(j, checkpoint.string()))
-                      : go_on(ladder_progress_from_checkpoint<3>(j, checkpoint.string()));
+      return r.dim == 2 ? go_on(ladder_progress_from_checkpoint<2>(r.checkpoint, source))
+                        : go_on(ladder_progress_from_checkpoint<3>(r.checkpoint, source));
     }
     if (a.random == !a.input.empty()) throw InputError("compress needs a STATE or --random (one of them)");
     if (a.pressure) {

@@ -90,7 +90,7 @@ DumpTarget new_dump(const std::string& dump, const fs::path& dir) {
   if (!above.empty() && *above.begin() != "..")
     throw InputError(fmt::format("--dump {}: that is the run folder or one that holds it", dump));
   if (fs::absolute(file).lexically_normal().parent_path() == folder_path(dir))
-    for (const char* own : {"checkpoint.json", "trace.csv", "jammed.json", "summary.json", "run.json",
+    for (const char* own : {"checkpoint.json", "trace.csv", "moduli.csv", "jammed.json", "summary.json", "run.json",
                             "force_fn.csv", "force_ft.csv", "zeta.csv", "unconverged_preparation.json"})
       if (file.filename() == own)
         throw InputError(fmt::format("--dump {}: that is the run's own {}", dump, own));
@@ -351,6 +351,9 @@ Command add_decompress(CLI::App& app) {
                   "Also write every accepted state as a frame of this LAMMPS dump (TIMESTEP = the "
                   "step; id type x y z radius fx fy fz); a resumed run goes on with the dump its "
                   "checkpoint names");
+  sub->add_flag("--moduli", c.moduli,
+                "Frictionless runs: also compute the elastic constants (B, G and their affine parts) of "
+                "every accepted state into moduli.csv");
   sub->add_flag("--quiet", args->quiet, "No progress on stderr");
 
   auto run_it = [args, sub]() -> int {
@@ -368,7 +371,7 @@ Command add_decompress(CLI::App& app) {
                                "--md-residual-tol", "--md-max-steps", "--history",
                                "--minimiser", "--kt-ratio", "--tol", "--max-evals", "--stall-window",
                                "--resolution", "--commit-interval", "--friction-solver", "--max-step",
-                               "--prep-step", "--prep-max-evals", "--out"})
+                               "--prep-step", "--prep-max-evals", "--moduli", "--out"})
         if (sub->count(flag) > 0)
           throw InputError(fmt::format("--resume takes the run's settings from its checkpoint; "
                                        "do not pass {}", flag));

@@ -18,6 +18,7 @@
 #include "loosepack/io/state_json.hpp"
 #include "loosepack/protocol/shear.hpp"
 #include "loosepack/rigidity/moduli.hpp"
+#include "resumed_run.hpp"
 #include "run_folder.hpp"
 
 namespace loosepack::cli {
@@ -140,31 +141,20 @@ Command add_shear(CLI::App& app) {
     ShearArgs& a = *args;
     ShearConfig& c = a.config;
     if (!a.resume.empty()) {
-      for (const char* flag : {"state", "--strain-step", "--max-strain", "--event-drop", "--minimiser", "--tol",
-                               "--abs-tol", "--max-evals", "--out"})
-        if (sub->count(flag) > 0)
-          throw InputError(fmt::format("--resume takes the run's settings from its checkpoint; do not pass {}", flag));
-      const fs::path dir = a.resume;
-      const fs::path checkpoint = dir / "checkpoint.json";
-      if (!fs::exists(checkpoint))
-        throw InputError(fmt::format("--resume {}: no checkpoint.json in that folder", dir.string()));
-      const auto j = read_json_file(checkpoint);
-      const ShearConfig config = shear_config_from_json(j.contains("config") ? j.at("config") : j, checkpoint.string());
-      const int dim = j.contains("state") ? read_state_dimension(j.at("state"), checkpoint.string()) : 0;
-      if (dim != 2 && dim != 3) throw InputError(fmt::format("{}: the checkpoint has no state", checkpoint.string()));
-      ensure_writable_folder(dir);
-      remove_stale_temporaries(dir);
-      a.input = j.value("input", std::string());
+      const ResumedRun r = open_resumed_run(*sub, a.resume, {"state", "--strain-step", "--max-strain", "--event-drop",
+                                                               "--minimiser", "--tol", "--abs-tol", "--max-evals", "--out"});
+      const std::string source = r.checkpoint_file.string();
+      const ShearConfig config = shear_config_from_json(r.checkpoint.value("config", nlohmann::json()), source);
+      a.input = r.input;
       std::optional<double> modulus;
-      if (const auto it = j.find("start_shear_modulus"); it != j.end() && it->is_number()) modulus = it->get<double>();
-      if (dim == 2) {
-        auto progress = shear_progress_from_checkpoint<2>(j, checkpoint.string());
+      if (const auto it = r.checkpoint.find("start_shear_modulus"); it != r.checkpoint.end() && it->is_number())
+        modulus = it->get<double>();
+      const auto go_on = [&]<int D>(ShearProgress<D> progress) {
         if (progress.finished) return 0;
-        return run<2>(a, config, dir, std::move(progress), modulus);
-      }
-      auto progress = shear_progress_from_checkpoint<3>(j, checkpoint.string());
-      if (progress.finished) return 0;
-      return run<3>(a, config, dir, std::move(progress), modulus);
+        return run<D>(a, config, r.dir, std::move(progress), modulus);
+      };
+      return r.dim == 2 ? go_on(shear_progress_from_checkpoint<2>(r.checkpoint, source))
+                        : go_on(shear_progress_from_checkpoint<3>(r.checkpoint, source));
     }
     if (a.input.empty()) throw InputError("shear needs a STATE (or --resume DIR)");
     if (a.out.empty()) throw InputError("shear needs --out DIR, the folder of its outputs");

@@ -39,6 +39,7 @@ struct SweepArgs {
   std::vector<std::string> preps{"quench"};
   std::vector<std::string> histories{"static"};
   std::optional<long> commit_interval;
+  bool moduli = false;
   SizeOptions sizes;
   int jobs = 0;
   double record_every = 60.0;  // seconds between rewrites of sweep.json while runs are in flight
@@ -63,6 +64,7 @@ sweep::Plan plan_of(const SweepArgs& a, const CLI::App* sub) {
   plan.preps = a.preps;
   plan.histories = a.histories;
   plan.commit_interval = a.commit_interval;
+  plan.moduli = a.moduli;
   plan.threads = parallel::threads();
   return plan;
 }
@@ -177,6 +179,7 @@ Command add_sweep(CLI::App& app) {
   sub->add_option("--history", a.histories, "Histories: static, reset=K, none")->delimiter(',')->capture_default_str();
   sub->add_option("--commit-interval", a.commit_interval,
                   "decompress --commit-interval of the frictional runs (default: decompress's)");
+  sub->add_flag("--moduli", a.moduli, "decompress --moduli on the frictionless (mu = 0) runs");
   sub->add_option("--jobs", a.jobs, "Runs in parallel (default: all cores)");
   sub->add_option("--out", a.out, "Folder of the run folders")->capture_default_str();
   sub->add_option("--tasks", a.tasks_file,

@@ -2,6 +2,8 @@
 
 #include <climits>
 #include <cmath>
+#include <optional>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -20,10 +22,48 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Options, time_step, restitution, tangential_d
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DecompressionConfig, dim, n, mu, seed, phi_init, size_distribution, method, friction_method, kt_ratio, prep,
                                    prep_relaxation, md, prep_range, prep_step, prep_max_evals, commit_interval, history, friction_solver,
                                    resolution, first_step, max_step, step_fraction, unjammed_energy,
-                                   fit_pressure_max, max_trials, minimiser)
+                                   fit_pressure_max, max_trials, moduli, minimiser)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TraceRow, step, measures, iterations, force_evals, seconds)
 
 using nlohmann::json;
+
+namespace {
+
+json optional_number(const std::optional<double>& x) { return x ? json(*x) : json(); }
+
+json moduli_json(const StateModuli& m) {
+  return {{"bulk_modulus", optional_number(m.bulk)},
+          {"shear_modulus", optional_number(m.shear)},
+          {"bulk_modulus_affine", optional_number(m.bulk_affine)},
+          {"shear_modulus_affine", optional_number(m.shear_affine)},
+          {"seconds", m.seconds}};
+}
+
+// One entry of progress.moduli: the four moduli all numbers or all null, and the seconds.
+StateModuli moduli_from_json(const json& j, const std::string& name) {
+  if (!j.is_object()) throw InputError(fmt::format("{} is {}, expected an object", name, json_checked::brief(j)));
+  StateModuli m;
+  int given = 0;
+  for (auto [key, field] : {std::pair{"bulk_modulus", &m.bulk}, std::pair{"shear_modulus", &m.shear},
+                            std::pair{"bulk_modulus_affine", &m.bulk_affine},
+                            std::pair{"shear_modulus_affine", &m.shear_affine}}) {
+    const json& v = j.at(key);
+    if (v.is_null()) continue;
+    if (!v.is_number() || !std::isfinite(v.get<double>()))
+      throw InputError(fmt::format("{}.{} is {}, expected a finite number or null", name, key, json_checked::brief(v)));
+    *field = v.get<double>();
+    ++given;
+  }
+  if (given != 0 && given != 4)
+    throw InputError(fmt::format("{}: the moduli are all numbers or all null", name));
+  const json& seconds = j.at("seconds");
+  if (!seconds.is_number() || !(seconds.get<double>() >= 0.0))
+    throw InputError(fmt::format("{}.seconds is {}, expected a number >= 0", name, json_checked::brief(seconds)));
+  m.seconds = seconds.get<double>();
+  return m;
+}
+
+}  // namespace
 
 nlohmann::json config_to_json(const DecompressionConfig& config) { return config; }
 
@@ -55,6 +95,12 @@ DecompressionConfig config_from_json(const nlohmann::json& j, const std::string&
     with["minimiser"]["lbfgs_curvature"] = minimise::Options{}.lbfgs_curvature;
     return config_from_json(with, source);
   }
+  // Runs started before moduli existed computed none.
+  if (j.is_object() && !j.contains("moduli")) {
+    json with = j;
+    with["moduli"] = false;
+    return config_from_json(with, source);
+  }
   // Runs started before size distributions existed had the default diameters.
   if (j.is_object() && !j.contains("size_distribution")) {
     json with = j;
@@ -75,7 +121,7 @@ DecompressionConfig config_from_json(const nlohmann::json& j, const std::string&
 
 template <int D>
 nlohmann::json checkpoint_json(const DecompressionConfig& config, const DecompressionProgress<D>& progress) {
-  return {{"format", checkpoint_format},
+  json checkpoint = {{"format", checkpoint_format},
           {"config", config},
           {"progress",
            {{"trace", progress.trace},
@@ -90,6 +136,11 @@ nlohmann::json checkpoint_json(const DecompressionConfig& config, const Decompre
             {"wall_seconds", progress.wall_seconds},
             {"finished", progress.finished}}},
           {"state", packing_state_json(progress.jammed)}};
+  if (config.moduli) {
+    json& moduli = checkpoint["progress"]["moduli"] = json::array();
+    for (const auto& m : progress.moduli) moduli.push_back(moduli_json(m));
+  }
+  return checkpoint;
 }
 
 template <int D>
@@ -111,6 +162,18 @@ DecompressionProgress<D> progress_from_checkpoint(const nlohmann::json& checkpoi
       json_checked::require(m.phi > 0.0 && m.phi < 1.0 && std::isfinite(m.pressure) && std::isfinite(m.z), source,
               fmt::format("progress.trace[{}] has phi {}, pressure {}, z {}", k, m.phi, m.pressure, m.z));
       progress.trace.push_back(row);
+    }
+    // progress.moduli: with config.moduli, one entry per trace row; absent without.
+    json_checked::require(p.contains("moduli") == config.moduli, source,
+                          config.moduli ? "progress.moduli is missing, and the config computes moduli"
+                                        : "progress.moduli is given, and the config computes no moduli");
+    if (config.moduli) {
+      const auto& moduli = p.at("moduli");
+      json_checked::require(moduli.is_array() && moduli.size() == progress.trace.size(), source,
+                            fmt::format("progress.moduli is {}, expected an array of {} entries, one per "
+                                        "trace row", json_checked::brief(moduli), progress.trace.size()));
+      for (std::size_t k = 0; k < moduli.size(); ++k)
+        progress.moduli.push_back(moduli_from_json(moduli[k], fmt::format("{}: progress.moduli[{}]", source, k)));
     }
     const auto number = [&](const char* key, double lo) {
       const double x = json_checked::read_checked<double>(p.at(key), 0.0, fmt::format("{}: progress.{}", source, key));
@@ -154,6 +217,25 @@ std::string trace_csv(const std::vector<TraceRow>& trace) {
                        r.step, m.phi, m.pressure, m.energy_per_particle, m.z, m.contacts,
                        m.rattlers, m.sliding_fraction, m.max_residual, r.iterations,
                        r.force_evals, r.seconds);
+  }
+  return out;
+}
+
+namespace {
+
+std::string optional_cell(const std::optional<double>& x) { return x ? fmt::format("{:.17g}", *x) : ""; }
+
+}  // namespace
+
+std::string moduli_csv(const std::vector<TraceRow>& trace, const std::vector<StateModuli>& moduli) {
+  std::string out =
+      "step,phi,pressure,z,bulk_modulus,shear_modulus,bulk_modulus_affine,shear_modulus_affine,seconds\n";
+  for (std::size_t k = 0; k < trace.size() && k < moduli.size(); ++k) {
+    const auto& m = trace[k].measures;
+    const auto& e = moduli[k];
+    out += fmt::format("{},{:.17g},{:.17g},{:.17g},{},{},{},{},{:.6f}\n", trace[k].step, m.phi, m.pressure, m.z,
+                       optional_cell(e.bulk), optional_cell(e.shear), optional_cell(e.bulk_affine),
+                       optional_cell(e.shear_affine), e.seconds);
   }
   return out;
 }

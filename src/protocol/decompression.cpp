@@ -13,6 +13,7 @@
 #include "loosepack/energy/system.hpp"
 #include "loosepack/minimise/frictional.hpp"
 #include "loosepack/minimise/minimise.hpp"
+#include "loosepack/rigidity/analyse.hpp"
 
 namespace loosepack {
 
@@ -80,6 +81,9 @@ bool DecompressionConfig::is_valid(std::string* why) const {
   if (!(fit_pressure_max > 0.0 && std::isfinite(fit_pressure_max)))
     return fail(fmt::format("fit pressure window must be > 0, got {}", fit_pressure_max));
   if (max_trials < 1) return fail(fmt::format("max trials must be >= 1, got {}", max_trials));
+  if (moduli && (mu > 0.0 || spring_model_at_zero_mu))
+    return fail(fmt::format("--moduli needs a frictionless run (mu = 0): the elastic constants are "
+                            "computed without friction only; got mu = {}", mu));
   return minimiser.is_valid(why);
 }
 
@@ -398,6 +402,36 @@ DecompressionConfig random_start_config(int dim, long long n, std::optional<doub
 }
 
 template <int D>
+StateModuli state_moduli(const Packing<D>& state) {
+  const auto start = std::chrono::steady_clock::now();
+  // Of the state as a checkpoint holds it, positions wrapped into the box: the contact vectors
+  // of unwrapped positions differ in their last bits, and a resumed run's moduli would too.
+  Packing<D> wrapped = state;
+  for (auto& x : wrapped.positions) x = wrapped.box.wrap(x);
+  StateModuli m;
+  if (const auto e = rigidity::minimum_elastic_constants(wrapped)) {
+    m.bulk = e->bulk();
+    m.shear = e->shear();
+    m.bulk_affine = e->bulk_affine();
+    m.shear_affine = e->shear_affine();
+  }
+  m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return m;
+}
+
+namespace {
+
+// With config.moduli, the elastic constants of the state just accepted (the last trace row).
+template <int D>
+void add_state_moduli(const DecompressionConfig& config, DecompressionProgress<D>& progress) {
+  if (!config.moduli) return;
+  progress.moduli.push_back(state_moduli(progress.jammed));
+  progress.wall_seconds += progress.moduli.back().seconds;
+}
+
+}  // namespace
+
+template <int D>
 DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config,
                                                const CompressionCallback& on_step,
                                                const QuenchCallback& on_quench) {
@@ -436,6 +470,7 @@ DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config
   progress.step_size = config.first_step;
   progress.step_ceiling = config.max_step;
   progress.jammed = std::move(r.packing);
+  add_state_moduli(config, progress);
   return progress;
 }
 
@@ -477,6 +512,7 @@ void continue_decompression(const DecompressionConfig& config, DecompressionProg
     }
     progress.trace.push_back(row_of(static_cast<int>(progress.trace.size()), r));
     progress.jammed = std::move(r.packing);
+    add_state_moduli(config, progress);
     // (Checkpoints of earlier versions lowered the ceiling on stalls too.)
     if (progress.unjammed_trials == 0) progress.step_ceiling = config.max_step;
     // A step grows at most twofold over the one just accepted. Near a frictional collapse
@@ -515,6 +551,7 @@ DecompressionResult decompression_result(const DecompressionConfig& config,
 
 #define LOOSEPACK_INSTANTIATE(D)                                                              \
   template Packing<D> random_start<D>(const DecompressionConfig&);                             \
+  template StateModuli state_moduli<D>(const Packing<D>&);                                     \
   template DecompressionProgress<D> prepare_decompression<D>(                                  \
       const DecompressionConfig&, const CompressionCallback&, const QuenchCallback&);            \
   template DecompressionProgress<D> prepare_decompression<D>(                                  \

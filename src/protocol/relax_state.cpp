@@ -8,6 +8,7 @@
 #include "loosepack/energy/system.hpp"
 #include "loosepack/minimise/frictional.hpp"
 #include "loosepack/minimise/minimise.hpp"
+#include "loosepack/protocol/json_checked.hpp"
 
 namespace loosepack {
 
@@ -80,6 +81,22 @@ RelaxOutcome relax_state(Packing<D>& p, const RelaxSettings& s, const minimise::
   out.unjammed = s.unjammed_energy > 0.0 &&
                  (stopped_unjammed || out.measures.energy_per_particle < s.unjammed_energy);
   return out;
+}
+
+void write_relax_settings(nlohmann::json& j, const RelaxSettings& s) {
+  j["minimiser"] = s.minimiser;
+  j["friction_solver"] = s.friction_solver;
+  j["minimiser_options"] = s.options;
+}
+
+RelaxSettings read_relax_settings(const nlohmann::json& j, const std::string& source) {
+  using json_checked::read_checked;
+  RelaxSettings s;
+  s.minimiser = read_checked<std::string>(j.at("minimiser"), "", source + ": config.minimiser");
+  s.friction_solver = read_checked<std::string>(j.at("friction_solver"), "", source + ": config.friction_solver");
+  s.options = read_checked<minimise::Options>(j.at("minimiser_options"), minimise::Options{},
+                                              source + ": config.minimiser_options");
+  return s;
 }
 
 nlohmann::json relax_report_json(const RelaxOutcome& o, const RelaxSettings& s) {

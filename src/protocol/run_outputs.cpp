@@ -122,6 +122,7 @@ void write_checkpoint(const std::filesystem::path& dir, const DecompressionConfi
 template <int D>
 void write_accepted_states(const std::filesystem::path& dir, const DecompressionProgress<D>& progress) {
   write_file_atomically(dir / "trace.csv", trace_csv(progress.trace));
+  if (!progress.moduli.empty()) write_file_atomically(dir / "moduli.csv", moduli_csv(progress.trace, progress.moduli));
   write_packing_state(dir / "jammed.json", progress.jammed);
 }
 

@@ -132,12 +132,9 @@ void run_shear(const ShearConfig& config, ShearProgress<D>& progress,
 }
 
 nlohmann::json shear_config_to_json(const ShearConfig& c) {
-  return {{"strain_step", c.strain_step},
-          {"max_strain", c.max_strain},
-          {"event_drop", c.event_drop},
-          {"minimiser", c.relax.minimiser},
-          {"friction_solver", c.relax.friction_solver},
-          {"minimiser_options", c.relax.options}};
+  nlohmann::json j = {{"strain_step", c.strain_step}, {"max_strain", c.max_strain}, {"event_drop", c.event_drop}};
+  write_relax_settings(j, c.relax);
+  return j;
 }
 
 ShearConfig shear_config_from_json(const nlohmann::json& j, const std::string& source) {
@@ -148,10 +145,7 @@ ShearConfig shear_config_from_json(const nlohmann::json& j, const std::string& s
     c.strain_step = read_checked<double>(j.at("strain_step"), 0.0, source + ": config.strain_step");
     c.max_strain = read_checked<double>(j.at("max_strain"), 0.0, source + ": config.max_strain");
     c.event_drop = read_checked<double>(j.at("event_drop"), 0.0, source + ": config.event_drop");
-    c.relax.minimiser = read_checked<std::string>(j.at("minimiser"), "", source + ": config.minimiser");
-    c.relax.friction_solver = read_checked<std::string>(j.at("friction_solver"), "", source + ": config.friction_solver");
-    c.relax.options = read_checked<minimise::Options>(j.at("minimiser_options"), minimise::Options{},
-                                                      source + ": config.minimiser_options");
+    c.relax = read_relax_settings(j, source);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(fmt::format("{}: malformed config: {}", source, e.what()));
   }

@@ -55,7 +55,7 @@ bool LadderConfig::is_valid(std::string* why) const {
 }
 
 template <int D>
-PressureOutcome relax_to_pressure(Packing<D>& p, double target, const PressureSettings& s) {
+PressureOutcome relax_to_pressure(Packing<D>& p, double target, const PressureSettings& s, double* slope_hint) {
   if (!(target > 0.0 && std::isfinite(target)))
     throw InputError(fmt::format("--pressure must be a finite number > 0, got {}", target));
   std::string why;
@@ -66,19 +66,26 @@ PressureOutcome relax_to_pressure(Packing<D>& p, double target, const PressureSe
   RelaxSettings relax = s.relax;
   relax.phi.reset();
   relax.unjammed_energy = unjammed_energy;
-  bool balanced = false;
+  bool balanced = false, unjammed = false;
   const auto relax_here = [&] {
     const RelaxOutcome r = relax_state(p, relax);
     out.force_evals += r.summary.force_evals;
     out.iterations += r.summary.iterations;
     out.measures = r.measures;
     balanced = r.summary.converged() || r.unjammed;
+    unjammed = r.unjammed;
     if (r.unjammed) out.measures.pressure = 0.0;  // stopped above its (tiny) minimum
   };
   relax_here();
+  // An unjammed trial is dropped, as a decompression drops it: the next box step starts
+  // from the last jammed state (its springs too).
+  Packing<D> jammed = p;
+  PackingMeasures jammed_measures = out.measures;
+  bool have_jammed = !unjammed;
   // Bracket of the target: phi below (p < P) and above (p > P), once seen.
   double phi_low = 0.0, phi_high = 1.0, p_low = -1.0, p_high = -1.0;
   double phi_before = std::numeric_limits<double>::quiet_NaN(), p_before = 0.0;
+  double slope = slope_hint ? *slope_hint : 0.0;
   for (;;) {
     const double phi = packing_fraction(p), pressure = out.measures.pressure;
     if (balanced && std::abs(pressure - target) <= s.pressure_tol * target) {
@@ -93,30 +100,47 @@ PressureOutcome relax_to_pressure(Packing<D>& p, double target, const PressureSe
       phi_high = phi;
       p_high = pressure;
     }
-    // dp/dphi: a secant of the last two states, or from the bulk modulus B = phi dp/dphi of
-    // a rigid frictionless state, or a guess (p linear in phi - phi_c, phi_c 2 % lower).
-    double slope = 0.0;
-    if (std::isfinite(phi_before) && phi != phi_before && pressure > 0.0 && p_before > 0.0)
+    // dp/dphi: a secant of the last two jammed states, or from the bulk modulus
+    // B = phi dp/dphi of a rigid frictionless state, or the last rung's, or a guess (p
+    // linear in phi - phi_c, phi_c 2 % lower).
+    if (std::isfinite(phi_before) && phi != phi_before && pressure > 0.0 && p_before > 0.0 &&
+        (pressure - p_before) / (phi - phi_before) > 0.0)
       slope = (pressure - p_before) / (phi - phi_before);
-    if (!(slope > 0.0) && !p.frictional() && pressure > 0.0) {
+    else if (!p.frictional() && pressure > 0.0) {
       try {
         slope = rigidity::elastic_constants(p).bulk() / phi;
       } catch (const InputError&) {
-        slope = 0.0;
       }
     }
     if (!(slope > 0.0)) slope = std::max(pressure, target) / (0.02 * phi);
-    double next = phi - (pressure - target) / slope;
-    next = std::clamp(next, phi - s.max_dphi, phi + s.max_dphi);
-    // Inside a known bracket: bisect where the secant leaves it.
+    const double from = unjammed && have_jammed ? packing_fraction(jammed) : phi;
+    const double from_pressure = unjammed && have_jammed ? jammed_measures.pressure : pressure;
+    double next = from - (from_pressure - target) / slope;
+    next = std::clamp(next, from - s.max_dphi, from + s.max_dphi);
+    // Inside a known bracket: bisect where the step leaves it.
     if (p_low >= 0.0 && p_high >= 0.0 && !(next > phi_low && next < phi_high)) next = 0.5 * (phi_low + phi_high);
-    if (!(next > 0.0 && next < 1.0)) next = 0.5 * (phi + (next <= 0.0 ? 0.0 : 1.0));
-    phi_before = phi;
-    p_before = pressure;
+    if (!(next > 0.0 && next < 1.0)) next = 0.5 * (from + (next <= 0.0 ? 0.0 : 1.0));
+    if (unjammed && have_jammed) {
+      p = jammed;
+      phi_before = std::numeric_limits<double>::quiet_NaN();
+    } else {
+      phi_before = phi;
+      p_before = pressure;
+    }
     scale_to_packing_fraction(p, next);
     ++out.box_steps;
     relax_here();
+    if (!unjammed) {
+      jammed = p;
+      jammed_measures = out.measures;
+      have_jammed = true;
+    }
   }
+  if (unjammed && have_jammed) {
+    p = jammed;
+    out.measures = jammed_measures;
+  }
+  if (slope_hint && slope > 0.0) *slope_hint = slope;
   out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return out;
 }
@@ -168,8 +192,10 @@ void run_ladder(const LadderConfig& config, LadderProgress<D>& progress,
   if (!config.is_valid(&why)) throw InputError(why);
   const auto t0 = Clock::now();
   const double wall_before = progress.wall_seconds;
+  // Each rung's first box step takes the last rung's dp/dphi: p falls with phi - phi_c.
+  double slope = 0.0;
   for (std::size_t k = progress.rungs.size(); k < config.pressures.size(); ++k) {
-    progress.rungs.push_back(relax_to_pressure(progress.state, config.pressures[k], config.settings));
+    progress.rungs.push_back(relax_to_pressure(progress.state, config.pressures[k], config.settings, &slope));
     progress.wall_seconds = wall_before + std::chrono::duration<double>(Clock::now() - t0).count();
     if (after_rung && !after_rung(progress)) return;
   }
@@ -193,14 +219,13 @@ nlohmann::json pressure_outcome_json(const PressureOutcome& o) {
 }
 
 nlohmann::json ladder_config_to_json(const LadderConfig& c) {
-  return {{"pressures", c.pressures},
-          {"pressure_tol", c.settings.pressure_tol},
-          {"max_dphi", c.settings.max_dphi},
-          {"max_box_steps", c.settings.max_box_steps},
-          {"fit_pressure_max", c.fit_pressure_max},
-          {"minimiser", c.settings.relax.minimiser},
-          {"friction_solver", c.settings.relax.friction_solver},
-          {"minimiser_options", c.settings.relax.options}};
+  nlohmann::json j = {{"pressures", c.pressures},
+                      {"pressure_tol", c.settings.pressure_tol},
+                      {"max_dphi", c.settings.max_dphi},
+                      {"max_box_steps", c.settings.max_box_steps},
+                      {"fit_pressure_max", c.fit_pressure_max}};
+  write_relax_settings(j, c.settings.relax);
+  return j;
 }
 
 LadderConfig ladder_config_from_json(const nlohmann::json& j, const std::string& source) {
@@ -212,11 +237,7 @@ LadderConfig ladder_config_from_json(const nlohmann::json& j, const std::string&
     c.settings.max_dphi = read_checked<double>(j.at("max_dphi"), 0.0, source + ": config.max_dphi");
     c.settings.max_box_steps = read_checked<int>(j.at("max_box_steps"), 0, source + ": config.max_box_steps");
     c.fit_pressure_max = read_checked<double>(j.at("fit_pressure_max"), 0.0, source + ": config.fit_pressure_max");
-    c.settings.relax.minimiser = read_checked<std::string>(j.at("minimiser"), "", source + ": config.minimiser");
-    c.settings.relax.friction_solver =
-        read_checked<std::string>(j.at("friction_solver"), "", source + ": config.friction_solver");
-    c.settings.relax.options = read_checked<minimise::Options>(j.at("minimiser_options"), minimise::Options{},
-                                                               source + ": config.minimiser_options");
+    c.settings.relax = read_relax_settings(j, source);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(fmt::format("{}: malformed config: {}", source, e.what()));
   }
@@ -276,8 +297,8 @@ std::string ladder_trace_csv(const std::vector<PressureOutcome>& rungs) {
   return out;
 }
 
-template PressureOutcome relax_to_pressure<2>(Packing<2>&, double, const PressureSettings&);
-template PressureOutcome relax_to_pressure<3>(Packing<3>&, double, const PressureSettings&);
+template PressureOutcome relax_to_pressure<2>(Packing<2>&, double, const PressureSettings&, double*);
+template PressureOutcome relax_to_pressure<3>(Packing<3>&, double, const PressureSettings&, double*);
 template void run_ladder<2>(const LadderConfig&, LadderProgress<2>&, const std::function<bool(const LadderProgress<2>&)>&);
 template void run_ladder<3>(const LadderConfig&, LadderProgress<3>&, const std::function<bool(const LadderProgress<3>&)>&);
 template nlohmann::json ladder_checkpoint_json<2>(const LadderConfig&, const LadderProgress<2>&);

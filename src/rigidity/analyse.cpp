@@ -156,7 +156,6 @@ RigidityReport analyse_rigidity(const Packing<D>& packing, const RigidityOptions
   r.seconds.network = network_seconds;
   r.seconds.total += network_seconds;
   // The moduli are the response of a minimum: of a balanced state with a rigid backbone.
-  constexpr double moduli_max_residual = 1e-6;
   if (!net.frictional && r.max_residual <= moduli_max_residual && r.floppy_modes == 0 &&
       r.hessian_zero_modes == 0 && r.hessian_negative_modes == 0) {
     const auto t = Clock::now();
@@ -173,6 +172,28 @@ RigidityReport analyse_rigidity(const Packing<D>& packing, const RigidityOptions
     r.seconds.total += r.seconds.moduli;
   }
   return r;
+}
+
+template <int D>
+std::optional<ElasticConstants<D>> minimum_elastic_constants(const Packing<D>& packing,
+                                                             const RigidityOptions& options) {
+  if (packing.frictional()) return std::nullopt;
+  const ContactNetwork<D> net = frictionless_network(packing);
+  if (net.contacts.empty() || max_residual(net) > moduli_max_residual) return std::nullopt;
+  const Coordination coordination = coordination_of(net);
+  if (coordination.rattlers == net.particles) return std::nullopt;
+  const DofMap<D> dofs = DofMap<D>::reduced(coordination.rattler, false);
+  SuiteSparse ss;
+  try {
+    const ModeCount modes =
+        count_modes(ss, stiffness_matrix(net, dofs), dofs.translations(), options.zero_eigenvalue * net.kn);
+    if (modes.zero > 0 || modes.negative > 0) return std::nullopt;
+    return elastic_constants(net, packing.box.volume());
+  } catch (const RunError&) {  // an LDL^T pivot exactly zero: a mode at the tolerance
+    return std::nullopt;
+  } catch (const InputError&) {  // the Cholesky at zero failed after all
+    return std::nullopt;
+  }
 }
 
 nlohmann::json to_json(const RigidityReport& r) {
@@ -268,5 +289,7 @@ template RigidityReport analyse_network<2>(const ContactNetwork<2>&, const Rigid
 template RigidityReport analyse_network<3>(const ContactNetwork<3>&, const RigidityOptions&);
 template RigidityReport analyse_rigidity<2>(const Packing<2>&, const RigidityOptions&);
 template RigidityReport analyse_rigidity<3>(const Packing<3>&, const RigidityOptions&);
+template std::optional<ElasticConstants<2>> minimum_elastic_constants<2>(const Packing<2>&, const RigidityOptions&);
+template std::optional<ElasticConstants<3>> minimum_elastic_constants<3>(const Packing<3>&, const RigidityOptions&);
 
 }  // namespace loosepack::rigidity

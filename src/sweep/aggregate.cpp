@@ -125,6 +125,19 @@ RunRecord read_run(const fs::path& folder) {
   const auto& p = column(trace, "pressure", trace_path);
   const auto& z = column(trace, "z", trace_path);
   for (std::size_t k = 0; k < phi.size(); ++k) r.trace.push_back({phi[k], p[k], z[k]});
+  const fs::path moduli_path = folder / "moduli.csv";
+  if (fs::exists(moduli_path)) {
+    r.has_moduli = true;
+    const auto moduli = read_csv(moduli_path);
+    const auto& step = column(moduli, "step", moduli_path);
+    const auto& m_phi = column(moduli, "phi", moduli_path);
+    const auto& m_p = column(moduli, "pressure", moduli_path);
+    const auto& m_z = column(moduli, "z", moduli_path);
+    const auto& bulk = column(moduli, "bulk_modulus", moduli_path);
+    const auto& shear = column(moduli, "shear_modulus", moduli_path);
+    for (std::size_t k = 0; k < step.size(); ++k)
+      r.moduli.push_back({static_cast<int>(std::lround(step[k])), m_phi[k], m_p[k], m_z[k], bulk[k], shear[k]});
+  }
   for (const std::string name : {"force_fn", "force_ft", "zeta"}) {
     const fs::path file = folder / (name + ".csv");
     if (!fs::exists(file)) continue;
@@ -237,7 +250,9 @@ std::vector<GroupStats> group_stats(const std::vector<RunRecord>& runs) {
 
 namespace {
 
-void add_law(std::vector<PowerLaw>& laws, const GroupStats& ref, std::string name, std::string range,
+// y = prefactor x^exponent over the points with x, y > 0, for the series of law (dim, n,
+// prep, history set).
+void add_law(std::vector<PowerLaw>& laws, PowerLaw law, std::string name, std::string range,
              const std::vector<double>& x, const std::vector<double>& y) {
   std::vector<double> lx, ly;
   for (std::size_t k = 0; k < x.size(); ++k)
@@ -245,11 +260,6 @@ void add_law(std::vector<PowerLaw>& laws, const GroupStats& ref, std::string nam
       lx.push_back(std::log(x[k]));
       ly.push_back(std::log(y[k]));
     }
-  PowerLaw law;
-  law.dim = ref.key.dim;
-  law.n = ref.key.n;
-  law.prep = ref.key.prep;
-  law.history = ref.key.history;
   law.name = std::move(name);
   law.range = std::move(range);
   law.points = static_cast<int>(lx.size());
@@ -262,6 +272,19 @@ void add_law(std::vector<PowerLaw>& laws, const GroupStats& ref, std::string nam
   }
   laws.push_back(law);
 }
+
+void add_law(std::vector<PowerLaw>& laws, const GroupStats& ref, std::string name, std::string range,
+             const std::vector<double>& x, const std::vector<double>& y) {
+  PowerLaw law;
+  law.dim = ref.key.dim;
+  law.n = ref.key.n;
+  law.prep = ref.key.prep;
+  law.history = ref.key.history;
+  add_law(laws, std::move(law), std::move(name), std::move(range), x, y);
+}
+
+// A state with both moduli (B > 0: G/B is defined).
+bool moduli_given(const ModuliPoint& m) { return std::isfinite(m.bulk) && std::isfinite(m.shear) && m.bulk > 0.0; }
 
 }  // namespace
 
@@ -340,10 +363,46 @@ std::vector<Collapse> collapse(const std::vector<RunRecord>& runs) {
   return result;
 }
 
+std::vector<PowerLaw> moduli_laws(const std::vector<RunRecord>& runs) {
+  struct Series {
+    std::vector<double> dz, ratio;
+    int runs = 0;
+  };
+  std::map<std::tuple<int, int, std::string, std::string>, Series> pooled;
+  for (const auto& r : runs) {
+    if (r.mu != 0.0 || !r.has_moduli) continue;
+    auto& s = pooled[{r.dim, r.n, r.prep, r.history}];
+    ++s.runs;
+    for (const auto& m : r.moduli)
+      if (moduli_given(m)) {
+        s.dz.push_back(m.z - r.z_c);
+        s.ratio.push_back(m.shear / m.bulk);
+      }
+  }
+  std::vector<PowerLaw> laws;
+  for (const auto& [key, s] : pooled) {
+    PowerLaw law;
+    std::tie(law.dim, law.n, law.prep, law.history) = key;
+    add_law(laws, std::move(law), "G_over_B_vs_dz",
+            fmt::format("mu = 0, z > z_c, G > 0; {} run{}", s.runs, s.runs == 1 ? "" : "s"), s.dz, s.ratio);
+  }
+  return laws;
+}
+
+ModuliCoverage moduli_coverage(const std::vector<RunRecord>& runs) {
+  ModuliCoverage c;
+  for (const auto& r : runs)
+    if (r.mu == 0.0) ++(r.has_moduli ? c.with : c.without);
+  return c;
+}
+
 std::string write_aggregate(const std::vector<RunRecord>& runs, const PowerLawRanges& ranges,
                             const fs::path& out) {
   const auto groups = group_stats(runs);
-  const auto laws = power_laws(groups, ranges);
+  auto laws = power_laws(groups, ranges);
+  const auto elastic = moduli_laws(runs);
+  laws.insert(laws.end(), elastic.begin(), elastic.end());
+  const ModuliCoverage coverage = moduli_coverage(runs);
   const auto collapses = collapse(runs);
 
   std::string csv =
@@ -402,6 +461,19 @@ std::string write_aggregate(const std::vector<RunRecord>& runs, const PowerLawRa
                             s.phi, s.pressure, s.z, r.phi_c, r.z_c);
   write_file_atomically(out / "states.csv", states);
 
+  // The states of the G/B laws: every state with moduli of the frictionless runs that have them.
+  if (coverage.with > 0) {
+    std::string moduli = "dim,n,prep,history,mu,seed,step,phi,pressure,z,z_c,bulk_modulus,shear_modulus,shear_over_bulk\n";
+    for (const auto& r : runs)
+      if (r.mu == 0.0 && r.has_moduli)
+        for (const auto& m : r.moduli)
+          if (moduli_given(m))
+            moduli += fmt::format("{},{},{},{},{:g},{},{},{},{},{},{},{},{},{}\n", r.dim, r.n, r.prep, r.history,
+                                  r.mu, r.seed, m.step, m.phi, m.pressure, m.z, r.z_c, m.bulk, m.shear,
+                                  m.shear / m.bulk);
+    write_file_atomically(out / "moduli.csv", moduli);
+  }
+
   std::map<std::tuple<GroupKey, std::string>, std::map<double, Bin>> pooled;
   for (const auto& r : runs)
     for (const auto& [name, bins] : r.histograms) {
@@ -424,12 +496,19 @@ std::string write_aggregate(const std::vector<RunRecord>& runs, const PowerLawRa
   }
   write_file_atomically(out / "distributions.csv", dist);
 
+  // G/B: which frictionless runs carry moduli, when any does.
+  const std::string moduli_note =
+      coverage.with > 0
+          ? fmt::format("G_over_B_vs_dz: G/B against z - z_c over every state of the {} frictionless run{} "
+                        "with moduli.csv ({} without, left out), z_c each run's own.\n\n",
+                        coverage.with, coverage.with == 1 ? "" : "s", coverage.without)
+          : "";
   write_file_atomically(out / "report.md",
                         fmt::format("## Jamming points (mean ± standard error over seeds)\n\n{}\n"
-                                    "## Power laws (least squares on logarithms; error: standard error of the slope)\n\n{}\n"
+                                    "## Power laws (least squares on logarithms; error: standard error of the slope)\n\n{}\n{}"
                                     "## Scaling collapse above jamming (all mu and seeds pooled; "
                                     "dphi = phi - phi_c of each run)\n\n{}",
-                                    md, laws_md, collapse_md));
+                                    md, laws_md, moduli_note, collapse_md));
   return md;
 }
 

@@ -60,6 +60,7 @@ std::vector<Task> tasks_of(const Plan& plan, const std::filesystem::path& out) {
             c.history = history;
             if (plan.commit_interval) c.commit_interval = *plan.commit_interval;
             c.size_distribution = plan.size_distribution;
+            c.moduli = plan.moduli && mu == 0.0;
             std::string why;
             if (!c.is_valid(&why)) throw InputError(why);
             if (c.size_distribution != "default") start_diameters(c);  // fit the box, match N
@@ -81,6 +82,7 @@ std::vector<Task> tasks_of(const Plan& plan, const std::filesystem::path& out) {
               "--history", k.history, "--out", t.folder.string(), "--continue"};
     if (plan.commit_interval && k.mu > 0.0)
       t.args.insert(t.args.end(), {"--commit-interval", std::to_string(*plan.commit_interval)});
+    if (plan.moduli && k.mu == 0.0) t.args.emplace_back("--moduli");
     if (plan.size_distribution.rfind("file:", 0) == 0)
       t.args.insert(t.args.end(), {"--diameters", plan.size_distribution.substr(5)});
     else if (plan.size_distribution != "default")

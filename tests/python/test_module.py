@@ -182,6 +182,20 @@ def test_decompress_equals_cli(tmp_path):
     assert without_timings(json.loads((py_dir / "summary.json").read_text())) == without_timings(expected)
 
 
+def test_decompress_moduli_equals_cli(tmp_path):
+    cli_dir, py_dir = tmp_path / "cli", tmp_path / "py"
+    cli("decompress", "--dim", 2, "--n", 32, "--seed", 1, "--moduli", "--out", cli_dir, "--quiet")
+    _, trace = loosepack.decompress(dim=2, n=32, seed=1, moduli=True, out=str(py_dir))
+    timeless = lambda f: [line.rsplit(",", 1)[0] for line in f.read_text().splitlines()]
+    assert timeless(py_dir / "moduli.csv") == timeless(cli_dir / "moduli.csv")
+    rows = (cli_dir / "moduli.csv").read_text().splitlines()[1:]
+    assert len(trace["bulk_modulus"]) == len(rows) == len(trace["step"])
+    for k, row in enumerate(rows):
+        cells = row.split(",")
+        assert cells[4] == "" or float(cells[4]) == trace["bulk_modulus"][k]
+        assert cells[5] == "" or float(cells[5]) == trace["shear_modulus"][k]
+
+
 def test_decompress_from_start():
     start = loosepack.random_state(2, 32, seed=1)
     a, ta = loosepack.decompress(dim=2, n=32, seed=1)
@@ -210,6 +224,7 @@ def test_analyse_equals_cli(tmp_path):
     (lambda: loosepack.decompress(dim=2, n=32, mu=-1), "mu must be >= 0, got -1"),
     (lambda: loosepack.decompress(dim=2, n=32, phi_init=1.5), "phi-init must lie in (0, 1), got 1.5"),
     (lambda: loosepack.decompress(dim=2, n=32, minimiser="newt"), "--minimiser must be fire, cg, lbfgs, lbfgs-lean or newton"),
+    (lambda: loosepack.decompress(dim=2, n=32, mu=0.5, moduli=True), "--moduli needs a frictionless run"),
     (lambda: loosepack.relax(loosepack.random_state(2, 8), tol=math.nan), "tol"),
     (lambda: loosepack.relax(loosepack.random_state(2, 8), minimiser="bfgs"), "--minimiser must be"),
     (lambda: loosepack.State(np.full((4, 2), math.nan), np.ones(4), 4.0), "nan"),

@@ -28,4 +28,8 @@ DecompressionProgress<D> progress_from_checkpoint(const nlohmann::json& checkpoi
 // trace.csv: the exact header of DESIGN.md section 6 and one row per accepted state.
 std::string trace_csv(const std::vector<TraceRow>& trace);
 
+// moduli.csv: one row per accepted state, the trace's step, phi, pressure and z beside its
+// elastic constants (empty cells where it has none) and their seconds.
+std::string moduli_csv(const std::vector<TraceRow>& trace, const std::vector<StateModuli>& moduli);
+
 }  // namespace loosepack

@@ -78,6 +78,8 @@ struct DecompressionConfig {
   double unjammed_energy = 1e-16; // energy per particle (k_n d^2) below which it is unjammed
   double fit_pressure_max = 1e-4; // fit window of the jamming-point fits (k_n / d^(D-2))
   int max_trials = 100000;        // minimisations after the preparation, a guard only
+  // The elastic constants of every accepted state (frictionless runs only): DecompressionProgress::moduli.
+  bool moduli = false;
   minimise::Options minimiser;
   // Runs the spring model even at mu = 0 (where it must agree with the frictionless one);
   // for tests of that code path, not saved in checkpoints.
@@ -130,11 +132,20 @@ struct TraceRow {
   double seconds = 0.0;
 };
 
+// The elastic constants of one accepted state, with config.moduli
+// (rigidity::minimum_elastic_constants): empty where the state does not qualify (not balanced
+// to 1e-6 of the mean normal force, or its backbone not rigid).
+struct StateModuli {
+  std::optional<double> bulk, shear, bulk_affine, shear_affine;
+  double seconds = 0.0;  // of their computation
+};
+
 // Everything a run needs to continue after a kill: the checkpoint holds exactly this.
 template <int D>
 struct DecompressionProgress {
   Packing<D> jammed;  // last accepted jammed state
   std::vector<TraceRow> trace;
+  std::vector<StateModuli> moduli;  // with config.moduli: one per trace row, in its order
   double step_size = 0.0;     // next decompression step to try
   double step_ceiling = 0.0;  // steps stay below half of the last one that unjammed
   double phi_unjammed = 0.0;  // phi of the last trial that unjammed (0 before any)
@@ -145,7 +156,7 @@ struct DecompressionProgress {
   // (A run whose last trials did not converge ends at the resolution unbracketed.)
   bool bracketed = false;
   long force_evals = 0;       // over every minimisation, rejected ones included
-  double wall_seconds = 0.0;  // over every session of the run
+  double wall_seconds = 0.0;  // over every session of the run, the moduli's time included
   bool finished = false;
 };
 
@@ -220,6 +231,10 @@ template <int D>
 DecompressionProgress<D> prepare_decompression(const DecompressionConfig& config, Packing<D> start,
                                                const CompressionCallback& on_step = {},
                                                const QuenchCallback& on_quench = {});
+
+// The elastic constants of an accepted state, timed.
+template <int D>
+StateModuli state_moduli(const Packing<D>& state);
 
 // Continues from progress until the step falls below the resolution.
 template <int D>

@@ -38,6 +38,12 @@ struct RelaxOutcome {
 template <int D>
 RelaxOutcome relax_state(Packing<D>& p, const RelaxSettings& settings, const minimise::Callback& stop = {});
 
+// The settings' minimiser, friction solver and options as the run files of shear and
+// compress hold them (keys minimiser, friction_solver, minimiser_options, added to j), and
+// read back from them (InputError naming the field; the values are checked by the caller).
+void write_relax_settings(nlohmann::json& j, const RelaxSettings& settings);
+RelaxSettings read_relax_settings(const nlohmann::json& j, const std::string& source);
+
 // The report of `loosepack minimise --report`.
 nlohmann::json relax_report_json(const RelaxOutcome& outcome, const RelaxSettings& settings);
 

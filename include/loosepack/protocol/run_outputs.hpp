@@ -30,7 +30,8 @@ template <int D>
 void write_checkpoint(const std::filesystem::path& dir, const DecompressionConfig& config,
                       const DecompressionProgress<D>& progress, const std::optional<std::string>& dump = {});
 
-// trace.csv and jammed.json of the accepted states so far.
+// trace.csv and jammed.json of the accepted states so far, and moduli.csv when the run
+// computes moduli.
 template <int D>
 void write_accepted_states(const std::filesystem::path& dir, const DecompressionProgress<D>& progress);
 

@@ -41,9 +41,13 @@ struct PressureOutcome {
 };
 
 // Relaxes p (in/out) to pressure target > 0. With friction each box step is a strain step:
-// the springs of the state before it are carried and committed after it.
+// the springs of the state before it are carried and committed after it. A step whose
+// relaxation unjams is dropped: the next starts from the last jammed state, and p is left
+// jammed. slope_hint (may be null), dp/dphi, is the first step's slope when set and > 0
+// (the next rung's of a ladder), and returns the last one.
 template <int D>
-PressureOutcome relax_to_pressure(Packing<D>& p, double target, const PressureSettings& settings);
+PressureOutcome relax_to_pressure(Packing<D>& p, double target, const PressureSettings& settings,
+                                  double* slope_hint = nullptr);
 
 // The pressures of a ladder from its flags: a list "P1,P2,..." or a sweep
 // "PMAX:PMIN:PER_DECADE" (log-spaced, PER_DECADE per decade, PMIN included). Throws

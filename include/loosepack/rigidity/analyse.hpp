@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "loosepack/core/packing.hpp"
+#include "loosepack/rigidity/moduli.hpp"
 #include "loosepack/rigidity/network.hpp"
 
 namespace loosepack::rigidity {
@@ -91,6 +92,20 @@ RigidityReport analyse_rigidity(const Packing<D>& packing, const RigidityOptions
 template <int D>
 RigidityReport analyse_network(const ContactNetwork<D>& network,
                                const RigidityOptions& options = {});
+
+// The elastic constants are those of a minimum: analyse_rigidity reports them only for a
+// frictionless state balanced to this max residual (of the mean normal force) whose
+// backbone has no floppy, zero or negative mode.
+inline constexpr double moduli_max_residual = 1e-6;
+
+// The elastic constants of a state that qualifies for them as analyse_rigidity's report does,
+// std::nullopt for any other (frictional, no contacts, no backbone, not balanced, not rigid).
+// Rigid is checked on the Hessian alone (count_modes with options.zero_eigenvalue k_n: one
+// Cholesky in the usual case): a floppy mode u is a Hessian mode at or below zero, its
+// energy being -sum f_n / r |du|^2, so the rank of the rigidity matrix is not needed.
+template <int D>
+std::optional<ElasticConstants<D>> minimum_elastic_constants(const Packing<D>& packing,
+                                                             const RigidityOptions& options = {});
 
 nlohmann::json to_json(const RigidityReport& r);
 

@@ -20,6 +20,12 @@ struct TracePoint {
   double phi = 0.0, pressure = 0.0, z = 0.0;
 };
 
+// One accepted state of a run's moduli.csv; NaN moduli where the state has none.
+struct ModuliPoint {
+  int step = 0;
+  double phi = 0.0, pressure = 0.0, z = 0.0, bulk = 0.0, shear = 0.0;
+};
+
 // One finished run, read from its summary.json, trace.csv and histograms.
 struct RunRecord {
   std::filesystem::path folder;
@@ -46,6 +52,8 @@ struct RunRecord {
   double wall_seconds = 0.0;
   std::string commit = "unknown";  // of the build that finished the run
   std::vector<TracePoint> trace;
+  bool has_moduli = false;  // the run wrote moduli.csv (decompress --moduli)
+  std::vector<ModuliPoint> moduli;
   std::map<std::string, std::vector<Bin>> histograms;  // force_fn, force_ft, zeta
 };
 
@@ -106,9 +114,22 @@ struct Collapse {
 };
 std::vector<Collapse> collapse(const std::vector<RunRecord>& runs);
 
+// G/B = A (z - z_c)^a ("G_over_B_vs_dz") over every state with moduli of every frictionless
+// run (mu = 0) that has them, z_c each run's own, pooled over seeds per dimension, size,
+// preparation and history; states with z <= z_c or G <= 0 (a fixed box leaves some states
+// unstable to shear) are left out, as are runs without moduli.
+std::vector<PowerLaw> moduli_laws(const std::vector<RunRecord>& runs);
+
+// Frictionless runs with moduli.csv, and without (left out of moduli_laws).
+struct ModuliCoverage {
+  int with = 0, without = 0;
+};
+ModuliCoverage moduli_coverage(const std::vector<RunRecord>& runs);
+
 // The files of an aggregate: jamming_points.csv/.md, power_laws.csv, collapse.csv,
 // states.csv (every jammed state of every run), distributions.csv (histograms pooled over
-// seeds), and report.md with the tables. Returns the jamming-point table (markdown).
+// seeds), when runs carry moduli moduli.csv (their states with moduli) and the G/B laws in
+// power_laws.csv, and report.md with the tables. Returns the jamming-point table (markdown).
 std::string write_aggregate(const std::vector<RunRecord>& runs, const PowerLawRanges& ranges,
                             const std::filesystem::path& out);
 

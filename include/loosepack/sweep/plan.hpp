@@ -29,6 +29,8 @@ struct Plan {
   // decompress --dist of every run, or "file:PATH" for --diameters PATH (whose count must be
   // every scene's N). The run names do not carry it either.
   std::string size_distribution = "default";
+  // decompress --moduli on the frictionless runs (the others have no elastic constants).
+  bool moduli = false;
   // decompress --threads of every run.
   int threads = 1;
 };
