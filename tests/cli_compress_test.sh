@@ -37,7 +37,7 @@ PY
 
 seed=${LOOSEPACK_TEST_SEED:-$((RANDOM * 32768 + RANDOM))}
 RANDOM=$seed
-at=$((1 + RANDOM % 10))
+at=$((1 + RANDOM % 7))  # at least 5 rungs before the end: the kill lands first
 echo "cli_compress: kill after rung $at of 13 (LOOSEPACK_TEST_SEED=$seed)"
 killed="$work/killed"
 "$bin" "${run[@]}" --out "$killed" 2>/dev/null &

@@ -40,7 +40,7 @@ same_outputs "$work/a" "$work/b" && pass || fail "the same shear command twice g
 
 seed=${LOOSEPACK_TEST_SEED:-$((RANDOM * 32768 + RANDOM))}
 RANDOM=$seed
-at=$((2 + RANDOM % 25))
+at=$((2 + RANDOM % 18))  # at least 11 steps before the end: the kill lands first
 echo "cli_shear: kill after step $at of 30 (LOOSEPACK_TEST_SEED=$seed)"
 killed="$work/killed"
 "$bin" "${run[@]}" --out "$killed" 2>/dev/null &

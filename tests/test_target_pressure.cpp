@@ -94,6 +94,31 @@ TEST_CASE("the pressure ladder's jamming point is the decompression's of the sam
   CHECK(spread > 0.0);
 }
 
+TEST_CASE("a frictional ladder ends where the packing unjams before its pressure, on its last jammed state",
+          "[pressure][friction]") {
+  // A frictional packing unjams by a collapse at finite pressure.
+  Packing<2> p = test::random_scene<2>(128, 0.86, 2);
+  relax_to_pressure(p, 5e-3, PressureSettings{});
+  p.mu = 1.0;
+  LadderConfig ladder;
+  ladder.pressures = pressure_sweep("1e-3:1e-8:1");
+  LadderProgress<2> progress;
+  progress.state = p;
+  run_ladder(ladder, progress);
+  REQUIRE(ladder_finished(ladder, progress));
+  REQUIRE(progress.rungs.size() < ladder.pressures.size());  // the rungs below are not run
+  const PressureOutcome& last = progress.rungs.back();
+  REQUIRE(last.unjams);
+  CHECK_FALSE(last.converged);
+  CAPTURE(last.target, last.measures.pressure, last.measures.phi);
+  // Left on the jammed side: above the target, balanced, the state it reports.
+  CHECK(last.measures.pressure > last.target);
+  // Balanced by the stopping rule, whose round-off floor is ~1e-8 of the forces at p ~ 1e-6.
+  CHECK(last.measures.max_residual <= 1e-7);
+  CHECK(pressure_of<2, SpringTangential>(progress.state) == Approx(last.measures.pressure).epsilon(1e-12));
+  for (std::size_t k = 0; k + 1 < progress.rungs.size(); ++k) CHECK(progress.rungs[k].converged);
+}
+
 TEST_CASE("a pressure ladder resumed from its checkpoint equals an uninterrupted one", "[pressure]") {
   LadderConfig ladder;
   ladder.pressures = pressure_sweep("1e-2:1e-4:2");

@@ -74,14 +74,15 @@ int run(const CompressArgs& a, const LadderConfig& config, const fs::path& dir, 
     if (!a.quiet)
       fmt::print(stderr, "rung {:>3}  P {:.4g}  p {:.6g} ({:+.2e})  phi {:.6f}  z {:.4f}  box steps {}  evals {}{}\n", k,
                  r.target, r.measures.pressure, r.pressure_error(), r.measures.phi, r.measures.z, r.box_steps,
-                 r.force_evals, r.converged ? "" : "  NOT CONVERGED");
+                 r.force_evals, r.converged ? "" : r.unjams ? "  UNJAMS above P" : "  NOT CONVERGED");
     return true;
   };
   run_ladder(config, progress, after);
-  long unconverged = 0, evals = 0;
+  long unconverged = 0, unjams = 0, evals = 0;
   nlohmann::json rungs = nlohmann::json::array();
   for (const auto& r : progress.rungs) {
-    unconverged += r.converged ? 0 : 1;
+    unconverged += r.converged || r.unjams ? 0 : 1;
+    unjams += r.unjams ? 1 : 0;
     evals += r.force_evals;
     rungs.push_back(pressure_outcome_json(r));
   }
@@ -89,6 +90,7 @@ int run(const CompressArgs& a, const LadderConfig& config, const fs::path& dir, 
                                   {"state", a.input},
                                   {"rungs", rungs},
                                   {"unconverged_rungs", unconverged},
+                                  {"unjammed_rungs", unjams},
                                   {"fit", fit_json(ladder_fit(config, progress.rungs))},
                                   {"force_evals", evals},
                                   {"wall_seconds", progress.wall_seconds}};
@@ -99,6 +101,9 @@ int run(const CompressArgs& a, const LadderConfig& config, const fs::path& dir, 
     return 1;
   }
   if (!a.quiet) {
+    if (unjams > 0)
+      fmt::print(stderr, "the packing unjams before p = {:g} (rung {}): the ladder ends there\n",
+                 progress.rungs.back().target, progress.rungs.size() - 1);
     const auto& fit = summary["fit"];
     if (fit.is_null())
       fmt::print(stderr, "{} rungs; too few at p <= {:g} for the jamming point; {}\n", progress.rungs.size(),
@@ -134,6 +139,10 @@ Command add_compress(CLI::App& app) {
   sub->add_option("--pressure-tol", s.pressure_tol, "Relative tolerance on the pressure")->capture_default_str();
   sub->add_option("--max-step", s.max_dphi, "Largest box step, in phi")->capture_default_str();
   sub->add_option("--max-box-steps", s.max_box_steps, "Box steps allowed per pressure")->capture_default_str();
+  sub->add_option("--resolution", s.resolution,
+                  "A rung ends unjammed once a jammed and an unjammed state bracket P this close in phi "
+                  "(0: 1e-6, 1e-5 with friction)")
+      ->capture_default_str();
   sub->add_option("--fit-pressure-max", args->config.fit_pressure_max,
                   "The jamming-point fit uses the rungs with p <= this")->capture_default_str();
   sub->add_option("--minimiser", s.relax.minimiser, "fire, cg, lbfgs (NLopt), lbfgs-lean, newton or damped (also fire2006)")
@@ -151,13 +160,13 @@ Command add_compress(CLI::App& app) {
     if (!a.resume.empty()) {
       const ResumedRun r = open_resumed_run(
           *sub, a.resume, {"state", "--random", "--pressure", "--pressures", "--pressure-sweep", "--pressure-tol",
-                           "--max-step", "--max-box-steps", "--fit-pressure-max", "--minimiser", "--friction-solver",
+                           "--max-step", "--max-box-steps", "--resolution", "--fit-pressure-max", "--minimiser", "--friction-solver",
                            "--tol", "--max-evals", "--out"});
       const std::string source = r.checkpoint_file.string();
       const LadderConfig config = ladder_config_from_json(r.checkpoint.value("config", nlohmann::json()), source);
       a.input = r.input;
       const auto go_on = [&]<int D>(LadderProgress<D> progress) {
-        if (progress.rungs.size() == config.pressures.size() && fs::exists(r.dir / "summary.json")) return 0;
+        if (ladder_finished(config, progress) && fs::exists(r.dir / "summary.json")) return 0;
         return run<D>(a, config, r.dir, std::move(progress));
       };
       return r.dim == 2 ? go_on(ladder_progress_from_checkpoint<2>(r.checkpoint, source))

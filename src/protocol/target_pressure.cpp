@@ -36,6 +36,8 @@ bool PressureSettings::is_valid(std::string* why) const {
   if (!(max_dphi > 0.0 && max_dphi < 0.5))
     return fail(why, fmt::format("--max-step must lie in (0, 0.5), got {}", max_dphi));
   if (max_box_steps < 1) return fail(why, fmt::format("--max-box-steps must be >= 1, got {}", max_box_steps));
+  if (!(resolution >= 0.0 && resolution < 0.1))
+    return fail(why, fmt::format("--resolution must lie in [0, 0.1), got {}", resolution));
   try {
     relax.validated_method();
   } catch (const InputError& e) {
@@ -67,6 +69,7 @@ PressureOutcome relax_to_pressure(Packing<D>& p, double target, const PressureSe
   relax.phi.reset();
   relax.unjammed_energy = unjammed_energy;
   bool balanced = false, unjammed = false;
+  const double resolution = s.resolution > 0.0 ? s.resolution : (p.frictional() ? 1e-5 : 1e-6);
   const auto relax_here = [&] {
     const RelaxOutcome r = relax_state(p, relax);
     out.force_evals += r.summary.force_evals;
@@ -99,6 +102,12 @@ PressureOutcome relax_to_pressure(Packing<D>& p, double target, const PressureSe
     } else {
       phi_high = phi;
       p_high = pressure;
+    }
+    // Jammed above the target and unjammed below it, closer than the resolution: the
+    // packing unjams before it reaches P (a decompression's trace ends there too).
+    if (p_low == 0.0 && p_high >= 0.0 && phi_high - phi_low < resolution) {
+      out.unjams = true;
+      break;
     }
     // dp/dphi: a secant of the last two jammed states, or from the bulk modulus
     // B = phi dp/dphi of a rigid frictionless state, or the last rung's, or a guess (p
@@ -198,7 +207,13 @@ void run_ladder(const LadderConfig& config, LadderProgress<D>& progress,
     progress.rungs.push_back(relax_to_pressure(progress.state, config.pressures[k], config.settings, &slope));
     progress.wall_seconds = wall_before + std::chrono::duration<double>(Clock::now() - t0).count();
     if (after_rung && !after_rung(progress)) return;
+    if (progress.rungs.back().unjams) return;
   }
+}
+
+template <int D>
+bool ladder_finished(const LadderConfig& config, const LadderProgress<D>& progress) {
+  return progress.rungs.size() == config.pressures.size() || (!progress.rungs.empty() && progress.rungs.back().unjams);
 }
 
 JammingPointFit ladder_fit(const LadderConfig& config, const std::vector<PressureOutcome>& rungs) {
@@ -209,8 +224,8 @@ JammingPointFit ladder_fit(const LadderConfig& config, const std::vector<Pressur
   return fit_jamming_point(samples, config.fit_pressure_max);
 }
 
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PressureOutcome, measures, target, converged, box_steps, force_evals, iterations,
-                                   seconds)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PressureOutcome, measures, target, converged, unjams, box_steps, force_evals,
+                                   iterations, seconds)
 
 nlohmann::json pressure_outcome_json(const PressureOutcome& o) {
   nlohmann::json j = o;
@@ -223,6 +238,7 @@ nlohmann::json ladder_config_to_json(const LadderConfig& c) {
                       {"pressure_tol", c.settings.pressure_tol},
                       {"max_dphi", c.settings.max_dphi},
                       {"max_box_steps", c.settings.max_box_steps},
+                      {"resolution", c.settings.resolution},
                       {"fit_pressure_max", c.fit_pressure_max}};
   write_relax_settings(j, c.settings.relax);
   return j;
@@ -236,6 +252,7 @@ LadderConfig ladder_config_from_json(const nlohmann::json& j, const std::string&
     c.settings.pressure_tol = read_checked<double>(j.at("pressure_tol"), 0.0, source + ": config.pressure_tol");
     c.settings.max_dphi = read_checked<double>(j.at("max_dphi"), 0.0, source + ": config.max_dphi");
     c.settings.max_box_steps = read_checked<int>(j.at("max_box_steps"), 0, source + ": config.max_box_steps");
+    c.settings.resolution = read_checked<double>(j.at("resolution"), 0.0, source + ": config.resolution");
     c.fit_pressure_max = read_checked<double>(j.at("fit_pressure_max"), 0.0, source + ": config.fit_pressure_max");
     c.settings.relax = read_relax_settings(j, source);
   } catch (const nlohmann::json::exception& e) {
@@ -301,6 +318,8 @@ template PressureOutcome relax_to_pressure<2>(Packing<2>&, double, const Pressur
 template PressureOutcome relax_to_pressure<3>(Packing<3>&, double, const PressureSettings&, double*);
 template void run_ladder<2>(const LadderConfig&, LadderProgress<2>&, const std::function<bool(const LadderProgress<2>&)>&);
 template void run_ladder<3>(const LadderConfig&, LadderProgress<3>&, const std::function<bool(const LadderProgress<3>&)>&);
+template bool ladder_finished<2>(const LadderConfig&, const LadderProgress<2>&);
+template bool ladder_finished<3>(const LadderConfig&, const LadderProgress<3>&);
 template nlohmann::json ladder_checkpoint_json<2>(const LadderConfig&, const LadderProgress<2>&);
 template nlohmann::json ladder_checkpoint_json<3>(const LadderConfig&, const LadderProgress<3>&);
 template LadderProgress<2> ladder_progress_from_checkpoint<2>(const nlohmann::json&, const std::string&);

@@ -24,6 +24,9 @@ struct PressureSettings {
   double pressure_tol = 1e-3;  // |p - P| <= pressure_tol P
   double max_dphi = 5e-3;      // largest box step, in phi
   int max_box_steps = 200;     // box updates per target
+  // Narrowest bracket in phi between a jammed state above the target and an unjammed one
+  // below it: the packing unjams before P. 0: decompress's, 1e-6 (1e-5 with friction).
+  double resolution = 0.0;
   RelaxSettings relax;         // of every relaxation
   // True when every field is in range; otherwise names the first bad one in *why.
   bool is_valid(std::string* why) const;
@@ -33,6 +36,7 @@ struct PressureOutcome {
   PackingMeasures measures;  // of the state reached
   double target = 0.0;
   bool converged = false;    // |p - P| <= tol P with the forces balanced
+  bool unjams = false;       // it unjams before P: jammed above, unjammed below, within the resolution
   int box_steps = 0;
   long force_evals = 0;
   long iterations = 0;
@@ -69,10 +73,16 @@ struct LadderProgress {
   double wall_seconds = 0.0;  // over every session of the run
 };
 
-// Runs the rungs left; after_rung returns false to stop (resumable from the progress).
+// Runs the rungs left, down to the last or to one where the packing unjams before its
+// pressure (the rungs below are not run); after_rung returns false to stop (resumable
+// from the progress).
 template <int D>
 void run_ladder(const LadderConfig& config, LadderProgress<D>& progress,
                 const std::function<bool(const LadderProgress<D>&)>& after_rung = {});
+
+// Every rung run, or the last one run unjammed.
+template <int D>
+bool ladder_finished(const LadderConfig& config, const LadderProgress<D>& progress);
 
 // The jamming point from the ladder's converged rungs (decompress's fit).
 JammingPointFit ladder_fit(const LadderConfig& config, const std::vector<PressureOutcome>& rungs);
