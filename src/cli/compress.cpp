@@ -145,8 +145,9 @@ Command add_compress(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--fit-pressure-max", args->config.fit_pressure_max,
                   "The jamming-point fit uses the rungs with p <= this")->capture_default_str();
-  sub->add_option("--minimiser", s.relax.minimiser, "fire, cg, lbfgs (NLopt), lbfgs-lean, newton or damped (also fire2006)")
-      ->capture_default_str();
+  sub->add_option("--minimiser", s.relax.minimiser,
+                  "fire, cg, lbfgs (NLopt), lbfgs-lean, newton or damped (also fire2006); default fire, "
+                  "cg (in passes) with friction");
   sub->add_option("--friction-solver", s.relax.friction_solver, "With friction: auto, coulomb or passes")
       ->capture_default_str();
   sub->add_option("--tol", s.relax.options.tol, "Max force relative to the mean normal force")->capture_default_str();
@@ -204,6 +205,8 @@ Command add_compress(CLI::App& app) {
     }
     const auto begin = [&]<int D>(LadderProgress<D> progress) {
       progress.state = state_from_json<D>(state, a.input);
+      if (sub->count("--minimiser") == 0)
+        a.config.settings.relax.minimiser = default_minimiser(progress.state.frictional());
       ensure_writable_folder(dir);
       const nlohmann::json run_file = {{"config", ladder_config_to_json(a.config)}, {"state", a.input}};
       write_file_atomically(dir / "run.json", run_file.dump(2) + "\n");

@@ -128,8 +128,9 @@ Command add_shear(CLI::App& app) {
   sub->add_option("--event-drop", c.event_drop,
                   "A step is a plastic event when sigma_xy falls by more than this times the pressure")
       ->capture_default_str();
-  sub->add_option("--minimiser", c.relax.minimiser, "fire, cg, lbfgs (NLopt), lbfgs-lean, newton or damped (also fire2006)")
-      ->capture_default_str();
+  sub->add_option("--minimiser", c.relax.minimiser,
+                  "fire, cg, lbfgs (NLopt), lbfgs-lean, newton or damped (also fire2006); default fire, "
+                  "cg (in passes) with friction");
   sub->add_option("--tol", c.relax.options.tol, "Max force relative to the mean normal force")->capture_default_str();
   sub->add_option("--abs-tol", c.relax.options.abs_tol, "Absolute floor of the max force")->capture_default_str();
   sub->add_option("--max-evals", c.relax.options.max_force_evals, "Force evaluations allowed per step")
@@ -168,6 +169,7 @@ Command add_shear(CLI::App& app) {
     const int dim = read_state_dimension(state, a.input);
     const auto begin = [&]<int D>(ShearProgress<D> progress) {
       progress.state = state_from_json<D>(state, a.input);
+      if (sub->count("--minimiser") == 0) c.relax.minimiser = default_minimiser(progress.state.frictional());
       ensure_writable_folder(dir);
       const nlohmann::json run_file = {{"config", shear_config_to_json(c)}, {"state", a.input}};
       write_file_atomically(dir / "run.json", run_file.dump(2) + "\n");
