@@ -14,7 +14,7 @@ namespace loosepack {
 
 // The minimiser a protocol relaxes with when none is given, as decompress's: FIRE without
 // friction, CG in passes with it (FIRE on the Coulomb law stalls and cycles where a
-// frictional packing slides far: 3D N = 1024 sheared at mu = 1, 1e-3 a step, took 30 times
+// frictional packing slides far: 3D N = 1024 sheared at mu = 1, 1e-3 a step, took 7 times
 // the evaluations and left 2 of 500 steps unbalanced).
 inline const char* default_minimiser(bool frictional) { return frictional ? "cg" : "fire"; }
 
