@@ -43,11 +43,11 @@ sweep() {  # sweep FOLDER ARGS...: exit 1 (runs that ended unresolved) is a resu
 }
 
 for seed in $(seq 1 5); do
-  sweep default --seeds "$seed"
+  sweep default --seeds "$seed" --moduli
   if [ "$seed" -le "$seeds_extra" ]; then
-    sweep frictional-prep --prep frictional --seeds "$seed"
+    sweep frictional-prep --prep frictional --seeds "$seed" --moduli
     sweep histories --mu 1 --history reset=2,reset=8,none --seeds "$seed"
-    sweep frictionless-prep --prep frictionless --seeds "$seed"
+    sweep frictionless-prep --prep frictionless --seeds "$seed" --moduli
   fi
 done
 "$bin" aggregate "$out/default" "$out/frictional-prep" "$out/frictionless-prep" "$out/histories" --out "$dest"

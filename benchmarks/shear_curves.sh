@@ -5,15 +5,16 @@
 # Writes data/reference/shear/{mu0,mu1}/ (the runs' stress_strain.csv, summary.json and
 # run.json) and data/reference/shear/stress_strain_3d.{png,svg}.
 # Usage: benchmarks/shear_curves.sh [LOOSEPACK] (default build/loosepack); OUT=DIR keeps the
-# full run folders there (default a temporary folder).
+# full run folders there (default a temporary folder); PYTHON=... a python3 with matplotlib.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=${1:-$root/build/loosepack}
 out=${OUT:-$(mktemp -d)}
+python=${PYTHON:-/usr/bin/python3}  # with matplotlib, as aggregate --python
 dest=$root/data/reference/shear
 mkdir -p "$out" "$dest"
 "$bin" minimise "$root/data/scenes/s3d_065.json" --out "$out/start_mu0.json" --quiet
-python3 - "$out/start_mu0.json" "$out/start_mu1.json" <<'PY'
+"$python" - "$out/start_mu0.json" "$out/start_mu1.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
 s["mu"] = 1.0
@@ -28,5 +29,5 @@ for mu in 0 1; do
   mkdir -p "$dest/mu$mu"
   cp "$out/mu$mu/stress_strain.csv" "$out/mu$mu/summary.json" "$out/mu$mu/run.json" "$dest/mu$mu/"
 done
-python3 "$root/benchmarks/plot_shear.py" "$dest" stress_strain_3d "$dest/mu0=mu = 0" "$dest/mu1=mu = 1"
+"$python" "$root/benchmarks/plot_shear.py" "$dest" stress_strain_3d "$dest/mu0=mu = 0" "$dest/mu1=mu = 1"
 echo "figure: $dest/stress_strain_3d.png"
