@@ -11,6 +11,7 @@
 #include "loosepack/core/errors.hpp"
 #include "loosepack/io/packing_output.hpp"
 #include "loosepack/io/state_json.hpp"
+#include "loosepack/protocol/checkpoint.hpp"
 #include "loosepack/protocol/json_checked.hpp"
 #include "loosepack/rigidity/moduli.hpp"
 
@@ -301,17 +302,12 @@ LadderProgress<D> ladder_progress_from_checkpoint(const nlohmann::json& checkpoi
 }
 
 std::string ladder_trace_csv(const std::vector<PressureOutcome>& rungs) {
-  std::string out =
-      "step,phi,pressure,energy_per_particle,z,contacts,rattlers,sliding_fraction,max_residual,"
-      "iterations,force_evals,seconds\n";
+  std::vector<TraceRow> rows;
   for (std::size_t k = 0; k < rungs.size(); ++k) {
     const auto& r = rungs[k];
-    const auto& m = r.measures;
-    out += fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{:.17g},{:.17g},{},{},{:.6f}\n", k, m.phi,
-                       m.pressure, m.energy_per_particle, m.z, m.contacts, m.rattlers, m.sliding_fraction,
-                       m.max_residual, r.iterations, r.force_evals, r.seconds);
+    rows.push_back({static_cast<int>(k), r.measures, r.iterations, r.force_evals, r.seconds});
   }
-  return out;
+  return trace_csv(rows);
 }
 
 template PressureOutcome relax_to_pressure<2>(Packing<2>&, double, const PressureSettings&, double*);
