@@ -176,6 +176,7 @@ c compress-sweep-order 'PMAX > PMIN > 0'              compress "$in/pair.json" -
 c compress-two         'excludes'                     compress "$in/pair.json" --pressure 1e-3 --pressures 1e-3 --out "$out/run"
 c compress-none        'needs --pressure, --pressures or --pressure-sweep' compress "$in/pair.json" --out "$out/run"
 c compress-no-state    'needs a STATE or --random'    compress --pressure 1e-3 --out "$out/run"
+c compress-state-dim   '--dim sets the random start: it goes with --random' compress "$in/pair.json" --dim 3 --pressure 1e-3 --out "$out/run"
 c compress-tol         'pressure-tol must lie in .0, 1., got 2' compress "$in/pair.json" --pressure 1e-3 --pressure-tol 2 --out "$out/run"
 c compress-no-out      'compress needs --out'         compress "$in/pair.json" --pressure 1e-3
 c compress-resume-none "--resume $out: no checkpoint.json" compress --resume "$out"

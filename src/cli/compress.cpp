@@ -174,6 +174,10 @@ Command add_compress(CLI::App& app) {
                         : go_on(ladder_progress_from_checkpoint<3>(r.checkpoint, source));
     }
     if (a.random == !a.input.empty()) throw InputError("compress needs a STATE or --random (one of them)");
+    if (!a.random)
+      for (const char* flag : {"--dim", "--n", "--seed", "--phi", "--mu"})
+        if (sub->count(flag) > 0)
+          throw InputError(fmt::format("{} sets the random start: it goes with --random, not with a STATE", flag));
     if (a.pressure) {
       if (!(*a.pressure > 0.0 && std::isfinite(*a.pressure)))
         throw InputError(fmt::format("--pressure must be a finite number > 0, got {}", *a.pressure));
