@@ -10,11 +10,12 @@ finish() {
   echo "$1: $passes passed, $failures failed"
   [ "$failures" -eq 0 ]
 }
-# SIGKILLs the run PID once DIR/trace.csv has ROWS lines (header included), or after 4 s.
+# kill_after_rows PID DIR ROWS [FILE [SECONDS]]: SIGKILLs the run PID once DIR/FILE
+# (default trace.csv) has ROWS lines (header included), or after SECONDS (default 4).
 kill_after_rows() {
-  local pid=$1 dir=$2 rows=$3
-  for _ in $(seq 1 400); do
-    [ -f "$dir/trace.csv" ] && [ "$(wc -l <"$dir/trace.csv")" -ge "$rows" ] && break
+  local pid=$1 dir=$2 rows=$3 file=${4:-trace.csv} seconds=${5:-4}
+  for _ in $(seq 1 $((100 * seconds))); do
+    [ -f "$dir/$file" ] && [ "$(wc -l <"$dir/$file")" -ge "$rows" ] && break
     sleep 0.01
   done
   kill -9 "$pid" 2>/dev/null

@@ -44,13 +44,7 @@ at=$((2 + RANDOM % 18))  # at least 11 steps before the end: the kill lands firs
 echo "cli_shear: kill after step $at of 30 (LOOSEPACK_TEST_SEED=$seed)"
 killed="$work/killed"
 "$bin" "${run[@]}" --out "$killed" 2>/dev/null &
-pid=$!
-for _ in $(seq 1 1000); do
-  [ -f "$killed/stress_strain.csv" ] && [ "$(wc -l <"$killed/stress_strain.csv")" -ge $((at + 2)) ] && break
-  sleep 0.01
-done
-kill -9 "$pid" 2>/dev/null
-wait "$pid" 2>/dev/null
+kill_after_rows $! "$killed" $((at + 2)) stress_strain.csv 10
 check 'python3 -c "import json, sys; json.load(open(sys.argv[1]))" "$killed/checkpoint.json"' \
   "checkpoint.json after a SIGKILL does not parse"
 check '[ ! -e "$killed/summary.json" ]' "the killed run had finished before the kill (seed $seed)"
